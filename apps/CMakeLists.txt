@@ -1,0 +1,2 @@
+add_executable(iris-render iris-render.cpp)
+target_link_libraries(iris-render PRIVATE iris_composite iris_io)

@@ -1,0 +1,19 @@
+# One library per folder; dependencies point down: core <- exec <- render; io beside render.
+add_library(iris_core STATIC
+  core/scene.cpp core/transfer_function.cpp core/colormaps.cpp)
+target_link_libraries(iris_core PUBLIC iris_options PRIVATE nlohmann_json::nlohmann_json)
+
+add_library(iris_exec STATIC exec/device.cpp)
+target_link_libraries(iris_exec PUBLIC iris_core)
+
+add_library(iris_render STATIC
+  render/expression.cpp render/renderer.cpp render/preintegration.cpp render/empty_space.cpp
+  render/image.cpp render/camera_default.cpp)
+iris_kernel_sources(render/renderer.cpp render/preintegration.cpp render/empty_space.cpp)
+target_link_libraries(iris_render PUBLIC iris_exec)
+
+add_library(iris_io STATIC io/raw.cpp io/pfm.cpp io/png.cpp io/synthetic.cpp)
+target_link_libraries(iris_io PUBLIC iris_core PRIVATE PNG::PNG)
+
+add_library(iris_composite STATIC composite/decomposition.cpp composite/serial.cpp)
+target_link_libraries(iris_composite PUBLIC iris_render)

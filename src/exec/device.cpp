@@ -1,0 +1,195 @@
+#include "exec/device.h"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#if defined(IRIS_HAVE_CUDA)
+#include <cuda_runtime.h>
+#endif
+
+namespace iris {
+
+const char* backend_name(Backend backend) { return backend == Backend::cuda ? "cuda" : "cpu"; }
+
+void check_cuda(int status, const char* call, const char* file, int line) {
+#if defined(IRIS_HAVE_CUDA)
+    if (status != 0) {
+        auto code = static_cast<cudaError_t>(status);
+        throw Error(std::string(call) + " failed: " + cudaGetErrorString(code) + " (" + file + ":" +
+                    std::to_string(line) + ")");
+    }
+#else
+    if (status != 0) throw Error(std::string(call) + " failed: CUDA error " + std::to_string(status));
+#endif
+}
+
+bool cuda_available() {
+#if defined(IRIS_HAVE_CUDA)
+    static const bool available = [] {
+        int count = 0;
+        return cudaGetDeviceCount(&count) == cudaSuccess && count > 0;
+    }();
+    return available;
+#else
+    return false;
+#endif
+}
+
+Backend parse_backend(const std::string& text) {
+    if (text == "cpu") return Backend::cpu;
+    if (text == "cuda") {
+        if (!cuda_available())
+            throw Error("backend 'cuda': no CUDA device is available (or this build has no CUDA backend)");
+        return Backend::cuda;
+    }
+    throw Error("backend '" + text + "': expected 'cpu' or 'cuda'");
+}
+
+std::string device_name(Backend backend) {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend == Backend::cuda) {
+        int device = 0;
+        IRIS_CUDA_CHECK(cudaGetDevice(&device));
+        cudaDeviceProp properties{};
+        IRIS_CUDA_CHECK(cudaGetDeviceProperties(&properties, device));
+        return properties.name;
+    }
+#endif
+    return "cpu (" + std::to_string(omp_get_max_threads()) + " threads)";
+}
+
+std::pair<size_t, size_t> memory_info(Backend backend) {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend == Backend::cuda) {
+        size_t free_bytes = 0, total_bytes = 0;
+        IRIS_CUDA_CHECK(cudaMemGetInfo(&free_bytes, &total_bytes));
+        return {free_bytes, total_bytes};
+    }
+#endif
+    size_t page = size_t(sysconf(_SC_PAGESIZE));
+    return {size_t(sysconf(_SC_AVPHYS_PAGES)) * page, size_t(sysconf(_SC_PHYS_PAGES)) * page};
+}
+
+void synchronize(Backend backend) {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend == Backend::cuda) IRIS_CUDA_CHECK(cudaDeviceSynchronize());
+#endif
+}
+
+namespace detail {
+
+void* allocate(Backend backend, size_t bytes) {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend == Backend::cuda) {
+        void* pointer = nullptr;
+        IRIS_CUDA_CHECK(cudaMalloc(&pointer, bytes));
+        return pointer;
+    }
+#endif
+    if (backend == Backend::cuda) throw Error("allocate: this build has no CUDA backend");
+    void* pointer = std::aligned_alloc(64, (bytes + 63) / 64 * 64);
+    if (!pointer) throw Error("allocate: out of host memory for " + std::to_string(bytes) + " bytes");
+    return pointer;
+}
+
+void release(Backend backend, void* pointer) {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend == Backend::cuda) {
+        cudaFree(pointer);  // never throws from a destructor; a sticky error shows at the next check
+        return;
+    }
+#endif
+    std::free(pointer);
+}
+
+void copy(Backend to_backend, void* to, Backend from_backend, const void* from, size_t bytes) {
+    if (bytes == 0) return;
+#if defined(IRIS_HAVE_CUDA)
+    if (to_backend == Backend::cuda || from_backend == Backend::cuda) {
+        IRIS_CUDA_CHECK(cudaMemcpy(to, from, bytes, cudaMemcpyDefault));
+        return;
+    }
+#endif
+    std::memcpy(to, from, bytes);
+}
+
+void fill_zero(Backend backend, void* pointer, size_t bytes) {
+    if (bytes == 0) return;
+#if defined(IRIS_HAVE_CUDA)
+    if (backend == Backend::cuda) {
+        IRIS_CUDA_CHECK(cudaMemset(pointer, 0, bytes));
+        return;
+    }
+#endif
+    std::memset(pointer, 0, bytes);
+}
+
+}  // namespace detail
+
+#if defined(IRIS_HAVE_CUDA)
+Texture Texture::volume(const float* device_values, int nx, int ny, int nz, bool linear) {
+    Texture texture;
+    cudaChannelFormatDesc format = cudaCreateChannelDesc<float>();
+    cudaArray_t array = nullptr;
+    IRIS_CUDA_CHECK(cudaMalloc3DArray(&array, &format, make_cudaExtent(nx, ny, nz)));
+    texture.array_ = array;
+    cudaMemcpy3DParms copy{};
+    copy.srcPtr = make_cudaPitchedPtr(const_cast<float*>(device_values), size_t(nx) * sizeof(float), nx, ny);
+    copy.dstArray = array;
+    copy.extent = make_cudaExtent(nx, ny, nz);
+    copy.kind = cudaMemcpyDeviceToDevice;
+    IRIS_CUDA_CHECK(cudaMemcpy3D(&copy));
+    cudaResourceDesc resource{};
+    resource.resType = cudaResourceTypeArray;
+    resource.res.array.array = array;
+    cudaTextureDesc description{};
+    for (int a = 0; a < 3; ++a) description.addressMode[a] = cudaAddressModeClamp;
+    description.filterMode = linear ? cudaFilterModeLinear : cudaFilterModePoint;
+    description.readMode = cudaReadModeElementType;
+    description.normalizedCoords = 0;
+    cudaTextureObject_t handle = 0;
+    IRIS_CUDA_CHECK(cudaCreateTextureObject(&handle, &resource, &description, nullptr));
+    texture.handle_ = handle;
+    return texture;
+}
+
+Texture Texture::table(const void* device_float4, int width, int height) {
+    Texture texture;
+    cudaChannelFormatDesc format = cudaCreateChannelDesc<float4>();
+    cudaArray_t array = nullptr;
+    IRIS_CUDA_CHECK(cudaMallocArray(&array, &format, width, height));
+    texture.array_ = array;
+    IRIS_CUDA_CHECK(cudaMemcpy2DToArray(array, 0, 0, device_float4, size_t(width) * 16, size_t(width) * 16,
+                                        height, cudaMemcpyDeviceToDevice));
+    cudaResourceDesc resource{};
+    resource.resType = cudaResourceTypeArray;
+    resource.res.array.array = array;
+    cudaTextureDesc description{};
+    description.addressMode[0] = description.addressMode[1] = cudaAddressModeClamp;
+    description.filterMode = cudaFilterModeLinear;
+    description.readMode = cudaReadModeElementType;
+    description.normalizedCoords = 0;
+    cudaTextureObject_t handle = 0;
+    IRIS_CUDA_CHECK(cudaCreateTextureObject(&handle, &resource, &description, nullptr));
+    texture.handle_ = handle;
+    return texture;
+}
+
+Texture::~Texture() {
+    if (handle_) cudaDestroyTextureObject(handle_);
+    if (array_) cudaFreeArray(static_cast<cudaArray_t>(array_));
+}
+#else
+Texture Texture::volume(const float*, int, int, int, bool) {
+    throw Error("Texture::volume: hardware textures need the CUDA backend");
+}
+Texture Texture::table(const void*, int, int) {
+    throw Error("Texture::table: hardware textures need the CUDA backend");
+}
+Texture::~Texture() = default;
+#endif
+
+}  // namespace iris

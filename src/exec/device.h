@@ -1,0 +1,120 @@
+// Backends, device memory and hardware textures. The CPU backend is the reference; the CUDA backend
+// runs the same kernels on the GPU. Every CUDA call is checked: a failure throws iris::Error with the
+// call and the reason.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+
+#include "core/error.h"
+
+namespace iris {
+
+enum class Backend { cpu, cuda };
+
+// Whether this build has the CUDA backend and a usable device is present.
+bool cuda_available();
+// The device's name ("NVIDIA H100 80GB HBM3"), or "cpu (N threads)" for the CPU backend.
+std::string device_name(Backend backend);
+const char* backend_name(Backend backend);
+// "cpu" or "cuda"; throws iris::Error otherwise or when CUDA is asked for and absent.
+Backend parse_backend(const std::string& text);
+// Free and total device memory in bytes (host memory figures for the CPU backend).
+std::pair<size_t, size_t> memory_info(Backend backend);
+// Waits for all work on the backend (no-op on the CPU, whose kernels are synchronous).
+void synchronize(Backend backend);
+
+// Throws iris::Error("<call> failed: <reason>") when a CUDA runtime call returns an error.
+void check_cuda(int status, const char* call, const char* file, int line);
+#define IRIS_CUDA_CHECK(call) ::iris::check_cuda(static_cast<int>(call), #call, __FILE__, __LINE__)
+
+namespace detail {
+void* allocate(Backend backend, size_t bytes);
+void release(Backend backend, void* pointer);
+// Copies between memory of the given backends (host memory is Backend::cpu).
+void copy(Backend to_backend, void* to, Backend from_backend, const void* from, size_t bytes);
+void fill_zero(Backend backend, void* pointer, size_t bytes);
+}  // namespace detail
+
+// An owning array in one backend's memory. Kernels take its data() pointer inside plain structs.
+template <typename T>
+class Buffer {
+public:
+    Buffer() = default;
+    Buffer(Backend backend, size_t count) : backend_(backend), count_(count) {
+        if (count) data_ = static_cast<T*>(detail::allocate(backend, count * sizeof(T)));
+    }
+    Buffer(const Buffer&) = delete;
+    Buffer& operator=(const Buffer&) = delete;
+    Buffer(Buffer&& other) noexcept { swap(other); }
+    Buffer& operator=(Buffer&& other) noexcept {
+        Buffer moved(std::move(other));
+        swap(moved);
+        return *this;
+    }
+    ~Buffer() {
+        if (data_) detail::release(backend_, data_);
+    }
+
+    T* data() { return data_; }
+    const T* data() const { return data_; }
+    size_t size() const { return count_; }
+    size_t bytes() const { return count_ * sizeof(T); }
+    Backend backend() const { return backend_; }
+
+    void upload(const T* host, size_t count) {
+        if (count > count_) throw Error("Buffer::upload: " + std::to_string(count) + " elements into " +
+                                        std::to_string(count_));
+        detail::copy(backend_, data_, Backend::cpu, host, count * sizeof(T));
+    }
+    void download(T* host, size_t count) const {
+        if (count > count_) throw Error("Buffer::download: more elements than the buffer holds");
+        detail::copy(Backend::cpu, host, backend_, data_, count * sizeof(T));
+    }
+    void zero() { detail::fill_zero(backend_, data_, bytes()); }
+
+private:
+    void swap(Buffer& other) {
+        std::swap(backend_, other.backend_);
+        std::swap(data_, other.data_);
+        std::swap(count_, other.count_);
+    }
+    Backend backend_ = Backend::cpu;
+    T* data_ = nullptr;
+    size_t count_ = 0;
+};
+
+// Hardware-filtered textures (CUDA only): a float 3D texture of a scalar brick and a float4 2D
+// texture of a pre-integration table. The handle is a cudaTextureObject_t.
+class Texture {
+public:
+    Texture() = default;
+    // A 3D float texture of nx*ny*nz values from device memory (x fastest), linear or point filtered,
+    // unnormalised coordinates, clamped addressing.
+    static Texture volume(const float* device_values, int nx, int ny, int nz, bool linear);
+    // A 2D float4 texture of width*height texels from device memory, linear filtering.
+    static Texture table(const void* device_float4, int width, int height);
+    Texture(const Texture&) = delete;
+    Texture& operator=(const Texture&) = delete;
+    Texture(Texture&& other) noexcept { swap(other); }
+    Texture& operator=(Texture&& other) noexcept {
+        Texture moved(std::move(other));
+        swap(moved);
+        return *this;
+    }
+    ~Texture();
+    uint64_t handle() const { return handle_; }
+    bool valid() const { return array_ != nullptr; }
+
+private:
+    void swap(Texture& other) {
+        std::swap(handle_, other.handle_);
+        std::swap(array_, other.array_);
+    }
+    uint64_t handle_ = 0;
+    void* array_ = nullptr;  // cudaArray_t
+};
+
+}  // namespace iris

@@ -1,0 +1,356 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/camera.h"
+#include "exec/parallel_for.h"
+#include "render/empty_space.h"
+#include "render/preintegration.h"
+#include "render/raycast.h"
+#include "render/sampler.h"
+
+namespace iris {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double milliseconds_since(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+const char* sampling_name(Sampling s) {
+    switch (s) {
+        case Sampling::direct: return "direct";
+        case Sampling::derived: return "derived";
+        case Sampling::texture: return "texture";
+        default: return "auto";
+    }
+}
+
+std::string source_key(const SourceSpec& s, Sampling sampling) {
+    return s.name + "|" + s.expression + "|" + (s.interpolation == Interpolation::nearest ? "n" : "t") + "|" +
+           sampling_name(sampling);
+}
+
+template <typename Sampler>
+void launch_raycast(Backend backend, const RenderParams& p, const Sampler* samplers, long long pixels) {
+    Sampler a = samplers[0], b = samplers[1];
+    parallel_for(backend, "raycast", pixels, [=] IRIS_CPU_GPU(long long pixel) {
+        Sampler pair[2] = {a, b};
+        render_pixel(p, pair, pixel);
+    });
+}
+
+}  // namespace
+
+// What a source derives from its field, kept until the data change.
+struct Renderer::Prepared {
+    Sampling sampling = Sampling::direct;
+    FieldView field;
+    Expression expression;
+    bool nearest = false;
+    Buffer<float> dense;  // the derived scalar over the stored cells (derived sampling)
+    Texture texture;      // the same in a 3D texture (texture sampling; dense is released)
+    BlockLayout layout;
+    Buffer<float> touched_min, touched_max;
+    std::pair<float, float> range{0, 0};
+};
+
+// What a transfer function becomes on the device, kept until it changes.
+struct Renderer::Tables {
+    Buffer<Vec4> transfer;
+    Buffer<Vec4> table;
+    Texture table_texture;
+    Buffer<int> nonzero_prefix;
+};
+
+class TableCache {
+public:
+    std::map<std::string, std::unique_ptr<Renderer::Tables>> entries;
+};
+
+Renderer::Renderer(Backend backend, std::shared_ptr<TableCache> tables)
+    : backend_(backend), tables_(tables ? std::move(tables) : std::make_shared<TableCache>()) {}
+Renderer::~Renderer() = default;
+
+void Renderer::set_domain(Grid grid, Brick brick) {
+    for (int a = 0; a < 3; ++a) {
+        if (grid.cells[a] < 1) throw Error("set_domain: grid cells must be positive");
+        if (!(grid.spacing[a] > 0) || !std::isfinite(grid.spacing[a]))
+            throw Error("set_domain: grid spacing must be positive and finite");
+        if (brick.lo[a] < 0 || brick.hi[a] > grid.cells[a] || brick.lo[a] > brick.hi[a])
+            throw Error("set_domain: brick lies outside the grid");
+    }
+    grid_ = grid;
+    brick_ = brick;
+    prepared_.clear();
+}
+
+void Renderer::set_field(const std::string& name, const FieldView& view) {
+    if (!view.data) throw Error("field '" + name + "': no data");
+    if (view.components != 1 && view.components != 3) throw Error("field '" + name + "': 1 or 3 components");
+    for (int a = 0; a < 3; ++a) {
+        // The brick plus one cell either side (clamped to the volume) must be stored: samples of the
+        // brick's last segments and its trilinear stencils reach that far.
+        int need_lo = std::max(brick_.lo[a] - 1, 0), need_hi = std::min(brick_.hi[a] + 1, grid_.cells[a]);
+        if (view.data_lo[a] > need_lo || view.data_lo[a] + view.extent[a] < need_hi)
+            throw Error("field '" + name + "': stored cells do not cover the brick and one guard layer");
+    }
+    fields_[name] = view;
+    for (auto it = prepared_.begin(); it != prepared_.end();)
+        it = it->first.rfind(name + "|", 0) == 0 ? prepared_.erase(it) : std::next(it);
+}
+
+void Renderer::data_changed() { prepared_.clear(); }
+
+Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
+    const SourceSpec& spec = scene.sources[index];
+    std::string key_name = "sources[" + std::to_string(index) + "]";
+    auto field = fields_.find(spec.name);
+    if (field == fields_.end()) {
+        std::string known;
+        for (auto& f : fields_) known += (known.empty() ? "" : ", ") + f.first;
+        throw Error(key_name + ".name: no field '" + spec.name + "' (available: " + known + ")");
+    }
+    Expression expression = parse_expression(spec.expression, key_name + ".expression");
+    validate_expression(expression, field->second.components, key_name + ".expression");
+
+    Sampling sampling = scene.sampling;
+    long long stored = (long long)field->second.extent.x * field->second.extent.y * field->second.extent.z;
+    size_t free_bytes = memory_info(backend_).first;
+    if (sampling == Sampling::automatic) {
+        bool identity = field->second.components == 1 && expression.count == 0;
+        if (backend_ == Backend::cuda && free_bytes > size_t(stored) * sizeof(float) * 3)
+            sampling = Sampling::texture;
+        else if (!identity && free_bytes > size_t(stored) * sizeof(float) * 2)
+            sampling = Sampling::derived;
+        else
+            sampling = Sampling::direct;
+    }
+    if (sampling == Sampling::texture && backend_ != Backend::cuda)
+        throw Error("sampling: 'texture' needs the CUDA backend");
+
+    std::string key = source_key(spec, sampling);
+    auto found = prepared_.find(key);
+    if (found != prepared_.end()) return *found->second;
+
+    auto start = Clock::now();
+    auto prepared = std::make_unique<Prepared>();
+    Prepared& p = *prepared;
+    p.sampling = sampling;
+    p.field = field->second;
+    p.expression = expression;
+    p.nearest = spec.interpolation == Interpolation::nearest;
+    FieldView ranges_from = p.field;
+    Expression ranges_expression = expression;
+    if (sampling != Sampling::direct) {
+        p.dense = Buffer<float>(backend_, size_t(stored));
+        FieldView f = p.field;
+        Expression e = expression;
+        float* out = p.dense.data();
+        parallel_for(backend_, "derive_source", stored, [=] IRIS_CPU_GPU(long long cell) {
+            int i = int(cell % f.extent.x), j = int((cell / f.extent.x) % f.extent.y),
+                k = int(cell / ((long long)f.extent.x * f.extent.y));
+            out[cell] = field_value(f, e, f.data_lo.x + i, f.data_lo.y + j, f.data_lo.z + k);
+        });
+        ranges_from = scalar_view(p.dense.data(), p.field.data_lo, p.field.extent);
+        ranges_expression = Expression{};
+    }
+    p.layout = block_layout(brick_, kBlockSize);
+    long long blocks = p.layout.total();
+    p.touched_min = Buffer<float>(backend_, blocks);
+    p.touched_max = Buffer<float>(backend_, blocks);
+    Buffer<float> interior_min(backend_, blocks), interior_max(backend_, blocks);
+    build_block_ranges(backend_, ranges_from, ranges_expression, grid_, brick_, p.layout, p.touched_min.data(),
+                       p.touched_max.data(), interior_min.data(), interior_max.data());
+    std::vector<float> lo(blocks), hi(blocks);
+    interior_min.download(lo.data(), blocks);
+    interior_max.download(hi.data(), blocks);
+    p.range = {INFINITY, -INFINITY};
+    for (long long b = 0; b < blocks; ++b) {
+        p.range.first = std::min(p.range.first, lo[b]);
+        p.range.second = std::max(p.range.second, hi[b]);
+    }
+    if (sampling == Sampling::texture) {
+        p.texture = Texture::volume(p.dense.data(), p.field.extent.x, p.field.extent.y, p.field.extent.z, !p.nearest);
+        p.dense = Buffer<float>();  // the texture holds its own copy
+    }
+    synchronize(backend_);
+    pending_.prepare_ms += milliseconds_since(start);
+    return *prepared_.emplace(key, std::move(prepared)).first->second;
+}
+
+Renderer::Tables& Renderer::tables(const SourceSpec& source, float segment_length, int table_size) {
+    std::string key = std::string(backend_name(backend_)) + "|" + source.transfer_function.spec_json + "|" +
+                      std::to_string(segment_length) + "|" + std::to_string(table_size);
+    auto& entries = tables_->entries;
+    auto found = entries.find(key);
+    if (found != entries.end()) return *found->second;
+
+    auto start = Clock::now();
+    auto made = std::make_unique<Tables>();
+    const std::vector<Vec4>& tf = source.transfer_function.table;
+    if (tf.size() != size_t(kTransferTableSize)) throw Error("transfer function table has the wrong size");
+    made->transfer = Buffer<Vec4>(backend_, tf.size());
+    made->transfer.upload(tf.data(), tf.size());
+    std::vector<int> prefix(kTransferTableSize + 1, 0);
+    for (int i = 0; i < kTransferTableSize; ++i) prefix[i + 1] = prefix[i] + (tf[i].w > 0 ? 1 : 0);
+    made->nonzero_prefix = Buffer<int>(backend_, prefix.size());
+    made->nonzero_prefix.upload(prefix.data(), prefix.size());
+    made->table = Buffer<Vec4>(backend_, size_t(table_size) * table_size);
+    build_preintegration_table(backend_, made->transfer.data(), table_size, segment_length, made->table.data());
+    synchronize(backend_);
+    pending_.tables_ms += milliseconds_since(start);
+    return *entries.emplace(key, std::move(made)).first->second;
+}
+
+std::pair<float, float> Renderer::local_range(const Scene& scene, int source) {
+    return prepare(scene, source).range;
+}
+
+std::string Renderer::sampling_used(const Scene& scene, int source) {
+    return sampling_name(prepare(scene, source).sampling);
+}
+
+LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
+    if (scene.sources.empty() || scene.sources.size() > size_t(kMaxSources))
+        throw Error("sources: a scene needs one or two sources");
+    if (options.preview_factor < 1) throw Error("preview factor must be at least 1");
+    if (options.table_size < 2 || options.table_size > 4096) throw Error("table size must be in [2, 4096]");
+    if (scene.clip.planes.size() > size_t(kMaxClipPlanes)) throw Error("clip.planes: at most 8 planes");
+    if (!scene.camera_set) throw Error("camera: the scene sets no camera");
+    // Transfer functions steered over a long run: drop old tables between frames, never within one.
+    if (tables_->entries.size() > 16) tables_->entries.clear();
+
+    int factor = options.preview_factor;
+    int width = std::max(1, scene.width / factor), height = std::max(1, scene.height / factor);
+    RenderParams p;
+    p.camera = make_camera_frame(scene.camera, width, height);
+    p.grid = grid_;
+    p.brick = brick_;
+    Vec3 cells = to_vec3(grid_.cells);
+    p.clip_cells = {scene.clip.min * cells, scene.clip.max * cells};
+    p.plane_count = int(scene.clip.planes.size());
+    for (int i = 0; i < p.plane_count; ++i) {
+        p.plane_point[i] = scene.clip.planes[i].point;
+        p.plane_normal[i] = normalize(scene.clip.planes[i].normal);
+    }
+    p.reference_length = min_component(grid_.spacing);
+    float step = scene.step * factor;
+    p.dt = step * p.reference_length;
+    p.mode = scene.mode;
+    p.iso_value = scene.iso_value;
+    p.termination = options.termination;
+    p.source_count = int(scene.sources.size());
+    p.skipping = scene.empty_space_skipping;
+    p.block_size = kBlockSize;
+
+    // All sources share one sampler type (one kernel): the most capable that every source got.
+    Prepared* prepared[kMaxSources] = {nullptr, nullptr};
+    Sampling common = Sampling::texture;
+    for (int s = 0; s < p.source_count; ++s) {
+        prepared[s] = &prepare(scene, s);
+        if (prepared[s]->sampling == Sampling::direct) common = Sampling::direct;
+        else if (prepared[s]->sampling == Sampling::derived && common == Sampling::texture) common = Sampling::derived;
+    }
+    if (common != prepared[0]->sampling || (p.source_count > 1 && common != prepared[1]->sampling)) {
+        Scene forced = scene;
+        forced.sampling = common;
+        for (int s = 0; s < p.source_count; ++s) prepared[s] = &prepare(forced, s);
+    }
+
+    Tables* table[kMaxSources] = {nullptr, nullptr};
+    for (int s = 0; s < p.source_count; ++s) {
+        const SourceSpec& spec = scene.sources[s];
+        if (spec.gradient_opacity.size() > size_t(kMaxGradientPoints))
+            throw Error("sources[" + std::to_string(s) + "].gradient_opacity: at most 16 points");
+        table[s] = &tables(spec, step, options.table_size);
+        SourceParams& sp = p.source[s];
+        sp.weight = p.source_count == 1 ? 1.0f : (s == 0 ? scene.weight_a : 1.0f - scene.weight_a);
+        std::pair<float, float> range{spec.range_min, spec.range_max};
+        if (spec.range_auto) range = options.global_range[s] ? *options.global_range[s] : prepared[s]->range;
+        sp.range_min = range.first;
+        sp.range_scale = range.second > range.first ? 1.0f / (range.second - range.first) : 0.0f;
+        sp.transfer = table[s]->transfer.data();
+        sp.table = table[s]->table.data();
+        sp.table_size = options.table_size;
+        if (common == Sampling::texture) {
+            if (!table[s]->table_texture.valid())
+                table[s]->table_texture = Texture::table(table[s]->table.data(), options.table_size, options.table_size);
+            sp.table_texture = table[s]->table_texture.handle();
+        }
+        sp.block_min = prepared[s]->touched_min.data();
+        sp.block_max = prepared[s]->touched_max.data();
+        sp.gradient_points = int(spec.gradient_opacity.size());
+        for (int g = 0; g < sp.gradient_points; ++g) {
+            sp.gradient_x[g] = spec.gradient_opacity[g][0];
+            sp.gradient_y[g] = spec.gradient_opacity[g][1];
+        }
+    }
+
+    BlockLayout layout = block_layout(brick_, kBlockSize);
+    p.block_count = layout.count;
+    Buffer<uint8_t> flags;
+    if (p.skipping && p.mode != Mode::mip) {
+        flags = Buffer<uint8_t>(backend_, std::max<long long>(layout.total(), 1));
+        const int* prefix[kMaxSources] = {table[0]->nonzero_prefix.data(),
+                                          p.source_count > 1 ? table[1]->nonzero_prefix.data() : nullptr};
+        classify_blocks(backend_, p, prefix, layout.total(), flags.data());
+        p.block_empty = flags.data();
+    }
+
+    long long pixels = (long long)width * height;
+    Buffer<Vec4> rgba(backend_, pixels);
+    Buffer<float> depth(backend_, pixels);
+    Buffer<float> maximum;
+    if (p.mode == Mode::mip) {
+        maximum = Buffer<float>(backend_, pixels * 2);
+        p.maximum = maximum.data();
+    }
+    p.rgba = rgba.data();
+    p.depth = depth.data();
+
+    synchronize(backend_);
+    auto start = Clock::now();
+    if (common == Sampling::texture) {
+        TextureSampler samplers[2];
+        for (int s = 0; s < p.source_count; ++s)
+            samplers[s] = {prepared[s]->texture.handle(), prepared[s]->field.data_lo, prepared[s]->field.extent};
+        launch_raycast(backend_, p, samplers, pixels);
+    } else if (common == Sampling::derived) {
+        DenseSampler samplers[2];
+        for (int s = 0; s < p.source_count; ++s)
+            samplers[s] = {prepared[s]->dense.data(), prepared[s]->field.data_lo, prepared[s]->field.extent,
+                           prepared[s]->nearest};
+        launch_raycast(backend_, p, samplers, pixels);
+    } else {
+        DirectSampler samplers[2];
+        for (int s = 0; s < p.source_count; ++s)
+            samplers[s] = {prepared[s]->field, prepared[s]->expression, prepared[s]->nearest};
+        launch_raycast(backend_, p, samplers, pixels);
+    }
+    synchronize(backend_);
+    timings_ = pending_;
+    pending_ = RenderTimings{};
+    timings_.raycast_ms = milliseconds_since(start);
+
+    start = Clock::now();
+    LocalImage image;
+    image.width = width;
+    image.height = height;
+    image.mode = p.mode;
+    image.rgba.resize(pixels);
+    image.depth.resize(pixels);
+    rgba.download(image.rgba.data(), pixels);
+    depth.download(image.depth.data(), pixels);
+    if (p.mode == Mode::mip) {
+        image.maximum.resize(pixels * 2);
+        maximum.download(image.maximum.data(), pixels * 2);
+    }
+    timings_.readback_ms = milliseconds_since(start);
+    return image;
+}
+
+}  // namespace iris

@@ -1,0 +1,87 @@
+// The renderer of one brick: it holds views of the fields (in the backend's memory), keeps what it
+// derived from them (scalar copies, textures, block ranges, pre-integration tables) until the data or
+// the transfer functions change, and renders a scene into a LocalImage.
+#pragma once
+
+#include <array>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "core/scene.h"
+#include "exec/device.h"
+#include "render/field.h"
+#include "render/image.h"
+
+namespace iris {
+
+struct RenderOptions {
+    // Alpha mode stops a ray once its transmittance falls below this: 1/512 leaves less than half an
+    // 8-bit level unseen. 0 integrates every ray to its end (tests comparing bricks use that).
+    float termination = 1.0f / 512;
+    int table_size = 256;        // pre-integration table entries per axis
+    // Progressive refinement: a preview renders width/factor x height/factor rays at factor x step.
+    int preview_factor = 1;
+    // "range": "auto" resolves to these when given (the global range over all ranks), else to the
+    // brick's own range.
+    std::array<std::optional<std::pair<float, float>>, kMaxSources> global_range;
+};
+
+// Milliseconds per phase of the last render.
+struct RenderTimings {
+    double prepare_ms = 0;   // derived copies, textures, block ranges (only when data changed)
+    double tables_ms = 0;    // transfer and pre-integration tables (only when a transfer function changed)
+    double raycast_ms = 0;   // the ray casting kernel
+    double readback_ms = 0;  // image to host
+};
+
+// Transfer functions on the backend (transfer and pre-integration tables), shareable by the renderers
+// of one process so that bricks rendered one after another build each table once.
+class TableCache;
+
+class Renderer {
+public:
+    explicit Renderer(Backend backend, std::shared_ptr<TableCache> tables = nullptr);
+    std::shared_ptr<TableCache> table_cache() const { return tables_; }
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    Backend backend() const { return backend_; }
+    // The global grid and the brick this renderer draws; resets everything derived.
+    void set_domain(Grid grid, Brick brick);
+    // A field by name; its memory must belong to the backend and stay valid while rendering.
+    void set_field(const std::string& name, const FieldView& view);
+    // The fields' contents changed (a new simulation step): derived data is rebuilt on next use.
+    void data_changed();
+
+    LocalImage render(const Scene& scene, const RenderOptions& options = {});
+    // The brick's own min / max of a scene source (derived scalar over interior cells).
+    std::pair<float, float> local_range(const Scene& scene, int source);
+    // Which sampling a source would use ("direct", "derived", "texture") for this scene.
+    std::string sampling_used(const Scene& scene, int source);
+    const RenderTimings& timings() const { return timings_; }
+
+private:
+    struct Prepared;
+    struct Tables;
+    Prepared& prepare(const Scene& scene, int source);
+    Tables& tables(const SourceSpec& source, float segment_length, int table_size);
+    friend class TableCache;
+
+    Backend backend_;
+    Grid grid_;
+    Brick brick_;
+    std::map<std::string, FieldView> fields_;
+    std::map<std::string, std::unique_ptr<Prepared>> prepared_;
+    std::shared_ptr<TableCache> tables_;
+    RenderTimings timings_;
+    RenderTimings pending_;  // preparation since the last render, reported with the next
+};
+
+// A camera that frames the whole grid from an oblique bird's-eye view (the thesis's chapter 7 view).
+CameraSpec default_camera(Grid grid, float fov_y_deg = 45);
+
+}  // namespace iris

@@ -52,7 +52,7 @@ if(IRIS_HAVE_CUDA)
 endif()
 
 add_subdirectory(src)
-add_subdirectory(apps)
 add_subdirectory(bench)
+add_subdirectory(apps)
 enable_testing()
 add_subdirectory(tests)

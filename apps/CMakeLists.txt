@@ -1,2 +1,5 @@
 add_executable(iris-render iris-render.cpp)
 target_link_libraries(iris-render PRIVATE iris_composite iris_io)
+
+add_executable(iris-bench iris-bench.cpp)
+target_link_libraries(iris-bench PRIVATE iris_bench)

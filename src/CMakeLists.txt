@@ -13,7 +13,8 @@ iris_kernel_sources(render/renderer.cpp render/preintegration.cpp render/empty_s
 target_link_libraries(iris_render PUBLIC iris_exec)
 
 add_library(iris_io STATIC io/raw.cpp io/pfm.cpp io/png.cpp io/synthetic.cpp)
-target_link_libraries(iris_io PUBLIC iris_core PRIVATE PNG::PNG)
+iris_kernel_sources(io/synthetic.cpp)
+target_link_libraries(iris_io PUBLIC iris_exec PRIVATE PNG::PNG)
 
 add_library(iris_composite STATIC composite/decomposition.cpp composite/serial.cpp)
 target_link_libraries(iris_composite PUBLIC iris_render)

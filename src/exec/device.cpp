@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 
@@ -128,6 +129,47 @@ void fill_zero(Backend backend, void* pointer, size_t bytes) {
 }
 
 }  // namespace detail
+
+Stopwatch::Stopwatch(Backend backend) : backend_(backend) {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend_ == Backend::cuda)
+        for (void*& e : events_) IRIS_CUDA_CHECK(cudaEventCreate(reinterpret_cast<cudaEvent_t*>(&e)));
+#endif
+}
+
+Stopwatch::~Stopwatch() {
+#if defined(IRIS_HAVE_CUDA)
+    for (void* e : events_)
+        if (e) cudaEventDestroy(static_cast<cudaEvent_t>(e));
+#endif
+}
+
+void Stopwatch::start() {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend_ == Backend::cuda) {
+        IRIS_CUDA_CHECK(cudaEventRecord(static_cast<cudaEvent_t>(events_[0])));
+        return;
+    }
+#endif
+    start_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                    std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double Stopwatch::stop_ms() {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend_ == Backend::cuda) {
+        auto stop = static_cast<cudaEvent_t>(events_[1]);
+        IRIS_CUDA_CHECK(cudaEventRecord(stop));
+        IRIS_CUDA_CHECK(cudaEventSynchronize(stop));
+        float ms = 0;
+        IRIS_CUDA_CHECK(cudaEventElapsedTime(&ms, static_cast<cudaEvent_t>(events_[0]), stop));
+        return ms;
+    }
+#endif
+    long long now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                        std::chrono::steady_clock::now().time_since_epoch()).count();
+    return (now - start_ns_) * 1e-6;
+}
 
 #if defined(IRIS_HAVE_CUDA)
 Texture Texture::volume(const float* device_values, int nx, int ny, int nz, bool linear) {

@@ -86,6 +86,23 @@ private:
     size_t count_ = 0;
 };
 
+// Times work on a backend: CUDA events around the region on the GPU (the host clock would include
+// launch latency and other queued work), a steady clock on the CPU.
+class Stopwatch {
+public:
+    explicit Stopwatch(Backend backend);
+    ~Stopwatch();
+    Stopwatch(const Stopwatch&) = delete;
+    Stopwatch& operator=(const Stopwatch&) = delete;
+    void start();
+    double stop_ms();  // waits for the work started since start()
+
+private:
+    Backend backend_;
+    void* events_[2] = {nullptr, nullptr};
+    long long start_ns_ = 0;
+};
+
 // Hardware-filtered textures (CUDA only): a float 3D texture of a scalar brick and a float4 2D
 // texture of a pre-integration table. The handle is a cudaTextureObject_t.
 class Texture {

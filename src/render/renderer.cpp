@@ -34,6 +34,13 @@ std::string source_key(const SourceSpec& s, Sampling sampling) {
            sampling_name(sampling);
 }
 
+// A buffer of at least `count` elements, kept between frames (no allocation per frame).
+template <typename T>
+Buffer<T>& reuse(Buffer<T>& buffer, size_t count) {
+    if (buffer.size() < count) buffer = Buffer<T>(buffer.backend(), count);
+    return buffer;
+}
+
 template <typename Sampler>
 void launch_raycast(Backend backend, const RenderParams& p, const Sampler* samplers, long long pixels) {
     Sampler a = samplers[0], b = samplers[1];
@@ -72,7 +79,12 @@ public:
 };
 
 Renderer::Renderer(Backend backend, std::shared_ptr<TableCache> tables)
-    : backend_(backend), tables_(tables ? std::move(tables) : std::make_shared<TableCache>()) {}
+    : backend_(backend),
+      tables_(tables ? std::move(tables) : std::make_shared<TableCache>()),
+      out_rgba_(backend, 0),
+      out_depth_(backend, 0),
+      out_maximum_(backend, 0),
+      block_flags_(backend, 0) {}
 Renderer::~Renderer() = default;
 
 void Renderer::set_domain(Grid grid, Brick brick) {
@@ -292,9 +304,8 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
 
     BlockLayout layout = block_layout(brick_, kBlockSize);
     p.block_count = layout.count;
-    Buffer<uint8_t> flags;
     if (p.skipping && p.mode != Mode::mip) {
-        flags = Buffer<uint8_t>(backend_, std::max<long long>(layout.total(), 1));
+        Buffer<uint8_t>& flags = reuse(block_flags_, std::max<long long>(layout.total(), 1));
         const int* prefix[kMaxSources] = {table[0]->nonzero_prefix.data(),
                                           p.source_count > 1 ? table[1]->nonzero_prefix.data() : nullptr};
         classify_blocks(backend_, p, prefix, layout.total(), flags.data());
@@ -302,18 +313,16 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
     }
 
     long long pixels = (long long)width * height;
-    Buffer<Vec4> rgba(backend_, pixels);
-    Buffer<float> depth(backend_, pixels);
-    Buffer<float> maximum;
-    if (p.mode == Mode::mip) {
-        maximum = Buffer<float>(backend_, pixels * 2);
-        p.maximum = maximum.data();
-    }
+    Buffer<Vec4>& rgba = reuse(out_rgba_, pixels);
+    Buffer<float>& depth = reuse(out_depth_, pixels);
+    Buffer<float>& maximum = out_maximum_;
+    if (p.mode == Mode::mip) p.maximum = reuse(maximum, pixels * 2).data();
     p.rgba = rgba.data();
     p.depth = depth.data();
 
     synchronize(backend_);
-    auto start = Clock::now();
+    Stopwatch stopwatch(backend_);
+    stopwatch.start();
     if (common == Sampling::texture) {
         TextureSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
@@ -331,12 +340,12 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
             samplers[s] = {prepared[s]->field, prepared[s]->expression, prepared[s]->nearest};
         launch_raycast(backend_, p, samplers, pixels);
     }
-    synchronize(backend_);
+    double raycast_ms = stopwatch.stop_ms();
     timings_ = pending_;
     pending_ = RenderTimings{};
-    timings_.raycast_ms = milliseconds_since(start);
+    timings_.raycast_ms = raycast_ms;
 
-    start = Clock::now();
+    auto start = Clock::now();
     LocalImage image;
     image.width = width;
     image.height = height;

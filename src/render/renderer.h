@@ -78,7 +78,10 @@ private:
     std::map<std::string, std::unique_ptr<Prepared>> prepared_;
     std::shared_ptr<TableCache> tables_;
     RenderTimings timings_;
-    RenderTimings pending_;  // preparation since the last render, reported with the next
+    RenderTimings pending_;
+    Buffer<Vec4> out_rgba_;  // kept between frames
+    Buffer<float> out_depth_, out_maximum_;
+    Buffer<uint8_t> block_flags_;  // preparation since the last render, reported with the next
 };
 
 // A camera that frames the whole grid from an oblique bird's-eye view (the thesis's chapter 7 view).

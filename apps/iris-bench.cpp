@@ -1,0 +1,69 @@
+// iris-bench: performance measurements (never timed tests). See docs/PERFORMANCE.md.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "bench/render_benchmark.h"
+#include "core/error.h"
+
+using namespace iris;
+
+namespace {
+
+const char* kUsage = R"(usage: iris-bench render [--set 7.1|7.2|target|all|smoke] [--repeat N]
+                         [--backend cpu|cuda] [--sampling auto|direct|derived|texture] [--skipping-off-too]
+Times the ray caster on built-in laser-wakefield-like data made on the device, in the thesis's
+chapter 7 view (an oblique bird's-eye view filling the screen, Red-Green, default opacity):
+  7.1     image sizes 512x512 .. 3840x2160 on a 64x128x128 brick, J (nearest) and E (trilinear)
+  7.2     grids 256^3 .. 512x1024x256 at 512x512, J and E together
+  target  1920x1080 of a 256x1024x256 grid with two trilinear sources
+Prints median, min and max ms per frame over N frames (default 20) after 3 warm-up frames.)";
+
+int run(int argc, char** argv) {
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+        std::puts(kUsage);
+        return argc < 2 ? 2 : 0;
+    }
+    std::string command = argv[1];
+    if (command != "render") throw Error("unknown benchmark '" + command + "' (expected render)");
+    std::string set = "all", sampling = "auto", backend_text;
+    int repeat = 20;
+    bool skipping_too = false;
+    for (int i = 2; i < argc; ++i) {
+        std::string flag = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) throw Error(flag + ": needs a value");
+            return argv[++i];
+        };
+        if (flag == "--set") set = value();
+        else if (flag == "--sampling") sampling = value();
+        else if (flag == "--backend") backend_text = value();
+        else if (flag == "--skipping-off-too") skipping_too = true;
+        else if (flag == "--repeat") {
+            std::string v = value();
+            char* end = nullptr;
+            long n = std::strtol(v.c_str(), &end, 10);
+            if (v.empty() || *end || n < 1 || n > 100000) throw Error("--repeat: '" + v + "' is not a positive integer");
+            repeat = int(n);
+        } else if (flag == "--help") {
+            std::puts(kUsage);
+            return 0;
+        } else {
+            throw Error("unknown option '" + flag + "' (see --help)");
+        }
+    }
+    Backend backend = backend_text.empty() ? (cuda_available() ? Backend::cuda : Backend::cpu) : parse_backend(backend_text);
+    return render_benchmark(backend, set, repeat, sampling, skipping_too);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "iris-bench: %s\n", e.what());
+        return 2;
+    }
+}

@@ -153,7 +153,7 @@ int run(int argc, char** argv) {
 
     Grid grid{o.dims, o.spacing, o.origin};
     if (!scene.camera_set) {
-        scene.camera = default_camera(grid, scene.camera.fov_y_deg);
+        scene.camera = default_camera(grid, scene.width, scene.height, scene.camera.fov_y_deg);
         scene.camera_set = true;
     }
     // Check every file's size once up front, so a bad file is named before any work.

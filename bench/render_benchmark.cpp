@@ -37,12 +37,10 @@ struct Result {
 };
 
 // The thesis's view: an oblique bird's-eye view that fills the screen with the volume (the worst
-// case: almost every ray crosses it).
-CameraSpec filling_camera(Grid grid) {
-    CameraSpec c = default_camera(grid, 45);
-    Vec3 towards = c.position - c.focus;
-    c.position = c.focus + towards * 0.62f;
-    return c;
+// case: almost every ray crosses it). The corners reach well past the border so that the box covers (nearly) all of it.
+CameraSpec filling_camera(Grid grid, int width, int height) {
+    CameraSpec c = default_camera(grid, width, height);
+    return framing_camera(grid, c.position - c.focus, c.up, width, height, 1.7f, c.fov_y_deg);
 }
 
 std::string source_json(char name) {
@@ -101,7 +99,7 @@ Result run(Backend backend, const Workload& w, int repeats) {
     scene.width = w.width;
     scene.height = w.height;
     scene.weight_a = 0.5f;
-    scene.camera = filling_camera(grid);
+    scene.camera = filling_camera(grid, w.width, w.height);
     scene.camera_set = true;
     scene.sampling = w.sampling;
     scene.empty_space_skipping = w.skipping;

@@ -84,7 +84,11 @@ private:
     Buffer<uint8_t> block_flags_;  // preparation since the last render, reported with the next
 };
 
-// A camera that frames the whole grid from an oblique bird's-eye view (the thesis's chapter 7 view).
-CameraSpec default_camera(Grid grid, float fov_y_deg = 45);
+// A camera looking along -direction at the grid's centre from the distance at which the grid's
+// corners reach `fill` of the half image (1: to the border).
+CameraSpec framing_camera(Grid grid, Vec3 direction, Vec3 up, int width, int height, float fill, float fov_y_deg = 45);
+// The thesis's chapter 7 view: an oblique bird's-eye view, the longest axis across the screen,
+// the whole grid in the image (fill 0.9).
+CameraSpec default_camera(Grid grid, int width, int height, float fov_y_deg = 45);
 
 }  // namespace iris

@@ -12,12 +12,14 @@ using namespace iris;
 namespace {
 
 const char* kUsage = R"(usage: iris-bench render [--set 7.1|7.2|target|all|smoke] [--repeat N]
-                         [--backend cpu|cuda] [--sampling auto|direct|derived|texture] [--skipping-off-too]
+                         [--backend cpu|cuda] [--sampling auto|direct|derived|texture] [--options-too]
 Times the ray caster on built-in laser-wakefield-like data made on the device, in the thesis's
 chapter 7 view (an oblique bird's-eye view filling the screen, Red-Green, default opacity):
   7.1     image sizes 512x512 .. 3840x2160 on a 64x128x128 brick, J (nearest) and E (trilinear)
   7.2     grids 256^3 .. 512x1024x256 at 512x512, J and E together
-  target  1920x1080 of a 256x1024x256 grid with two trilinear sources
+  target  1920x1080 of a 256x1024x256 grid with two trilinear sources; with --options-too also
+          its preview frames (factor 2, 4) and a sparse transfer function with and without
+          empty-space skipping
 Prints median, min and max ms per frame over N frames (default 20) after 3 warm-up frames.)";
 
 int run(int argc, char** argv) {
@@ -29,7 +31,7 @@ int run(int argc, char** argv) {
     if (command != "render") throw Error("unknown benchmark '" + command + "' (expected render)");
     std::string set = "all", sampling = "auto", backend_text;
     int repeat = 20;
-    bool skipping_too = false;
+    bool options_too = false;
     for (int i = 2; i < argc; ++i) {
         std::string flag = argv[i];
         auto value = [&]() -> std::string {
@@ -39,7 +41,7 @@ int run(int argc, char** argv) {
         if (flag == "--set") set = value();
         else if (flag == "--sampling") sampling = value();
         else if (flag == "--backend") backend_text = value();
-        else if (flag == "--skipping-off-too") skipping_too = true;
+        else if (flag == "--options-too") options_too = true;
         else if (flag == "--repeat") {
             std::string v = value();
             char* end = nullptr;
@@ -54,7 +56,7 @@ int run(int argc, char** argv) {
         }
     }
     Backend backend = backend_text.empty() ? (cuda_available() ? Backend::cuda : Backend::cpu) : parse_backend(backend_text);
-    return render_benchmark(backend, set, repeat, sampling, skipping_too);
+    return render_benchmark(backend, set, repeat, sampling, options_too);
 }
 
 }  // namespace

@@ -28,6 +28,8 @@ struct Workload {
     std::string sources;  // "J", "E", "J+E", "E+E"
     Sampling sampling = Sampling::automatic;
     bool skipping = true;
+    int preview = 1;        // progressive refinement's preview factor
+    bool sparse = false;    // opacity zero below 0.3 of the range: empty space to skip
 };
 
 struct Result {
@@ -43,14 +45,14 @@ CameraSpec filling_camera(Grid grid, int width, int height) {
     return framing_camera(grid, c.position - c.focus, c.up, width, height, 1.7f, c.fov_y_deg);
 }
 
-std::string source_json(char name) {
+std::string source_json(char name, bool sparse) {
     // J: nearest reconstruction (the thesis's J-field source), E: trilinear (its E-field source).
     // Red-Green with the default opacity curve, as in chapter 7.
+    std::string tf = sparse ? R"({"colormap": "red-green", "opacity": {"points": [[0, 0], [0.3, 0], [1, 0.5]]}})"
+                            : R"({"colormap": "red-green"})";
     if (name == 'J')
-        return R"({"name": "J", "expression": "length", "interpolation": "nearest",
-                   "transfer_function": {"colormap": "red-green"}})";
-    return R"({"name": "E", "expression": "length", "interpolation": "trilinear",
-               "transfer_function": {"colormap": "red-green"}})";
+        return R"({"name": "J", "expression": "length", "interpolation": "nearest", "transfer_function": )" + tf + "}";
+    return R"({"name": "E", "expression": "length", "interpolation": "trilinear", "transfer_function": )" + tf + "}";
 }
 
 double count_samples(const Scene& scene, Grid grid) {
@@ -93,7 +95,7 @@ Result run(Backend backend, const Workload& w, int repeats) {
     }
     std::string list;
     for (size_t i = 0; i < w.sources.size(); ++i)
-        if (w.sources[i] != '+') list += (list.empty() ? "" : ",") + source_json(w.sources[i]);
+        if (w.sources[i] != '+') list += (list.empty() ? "" : ",") + source_json(w.sources[i], w.sparse);
     Scene scene = parse_scene("{\"sources\": [" + list + "]}");
     if (w.sources == "E+E") scene.sources[1].interpolation = Interpolation::trilinear;
     scene.width = w.width;
@@ -104,6 +106,7 @@ Result run(Backend backend, const Workload& w, int repeats) {
     scene.sampling = w.sampling;
     scene.empty_space_skipping = w.skipping;
     RenderOptions options;
+    options.preview_factor = w.preview;
     for (int i = 0; i < 3; ++i) renderer.render(scene, options);  // warm-up: tables, textures, caches
     std::vector<double> ms;
     for (int i = 0; i < repeats; ++i) {
@@ -115,7 +118,11 @@ Result run(Backend backend, const Workload& w, int repeats) {
     r.median = ms[ms.size() / 2];
     r.low = ms.front();
     r.high = ms.back();
-    r.samples = count_samples(scene, grid) * double(scene.sources.size());
+    Scene counted = scene;
+    counted.width = std::max(1, scene.width / w.preview);
+    counted.height = std::max(1, scene.height / w.preview);
+    counted.step = scene.step * w.preview;
+    r.samples = count_samples(counted, grid) * double(scene.sources.size());
     r.sampling = renderer.sampling_used(scene, 0);
     return r;
 }
@@ -123,7 +130,7 @@ Result run(Backend backend, const Workload& w, int repeats) {
 }  // namespace
 
 int render_benchmark(Backend backend, const std::string& which, int repeats, const std::string& sampling_name,
-                     bool compare_skipping) {
+                     bool compare_options) {
     Sampling sampling = Sampling::automatic;
     if (sampling_name == "direct") sampling = Sampling::direct;
     else if (sampling_name == "derived") sampling = Sampling::derived;
@@ -147,8 +154,18 @@ int render_benchmark(Backend backend, const std::string& which, int repeats, con
     }
     if (all || which == "target") {
         add("target", {256, 1024, 256}, 1920, 1080, "E+E");
-        if (compare_skipping) {
-            list.push_back({"target-noskip", {256, 1024, 256}, 1920, 1080, "E+E", sampling, false});
+        if (compare_options) {
+            // Progressive refinement's preview frames, and empty-space skipping on data with empty space.
+            for (int f : {2, 4}) {
+                list.push_back(list.back());
+                list.back().table = "preview/" + std::to_string(f);
+                list.back().preview = f;
+            }
+            for (bool skip : {true, false}) {
+                Workload sparse{skip ? "sparse" : "sparse-noskip", {256, 1024, 256}, 1920, 1080, "E+E", sampling, skip};
+                sparse.sparse = true;
+                list.push_back(sparse);
+            }
         }
     }
     if (list.empty()) throw Error("render benchmark '" + which + "': expected 7.1, 7.2, target, all or smoke");

@@ -10,6 +10,6 @@ namespace iris {
 // Prints one row per workload: median, min and max ms per frame of the ray casting kernel, lattice
 // samples per second and texels per second. `which`: 7.1, 7.2, target, all or smoke.
 int render_benchmark(Backend backend, const std::string& which, int repeats, const std::string& sampling,
-                     bool compare_skipping);
+                     bool compare_options);
 
 }  // namespace iris

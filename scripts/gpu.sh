@@ -29,7 +29,7 @@ run)
   grep -E "GpuMatchesCpu|max \|gpu|tests passed|tests failed|Failed|FAILED|PASSED|Skipped|\[  FAILED" "$logs/ctest-gpu.log" | head -40
   shift
   for set in ${@:-7.1 7.2 target}; do
-    .gpu/build/apps/iris-bench render --set "$set" --repeat 20 --skipping-off-too | tee -a "$logs/bench-render.log"
+    .gpu/build/apps/iris-bench render --set "$set" --repeat 20 --options-too | tee -a "$logs/bench-render.log"
   done
   exit $status
   ;;

@@ -162,7 +162,9 @@ IRIS_CPU_GPU inline Interval clipped_interval(const RenderParams& p, Vec3 e_orig
     return {t_near, t_far};
 }
 
-template <typename Sampler>
+// `Sources` (1 or 2) is a template argument so that the per-source loops unroll and their small
+// arrays stay in registers on the GPU.
+template <typename Sampler, int Sources>
 IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samplers, long long pixel) {
     int px = int(pixel % p.camera.width), py = int(pixel / p.camera.width);
     Vec4 out{0, 0, 0, 0};
@@ -216,7 +218,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
             if (local[a] < 0 || b[a] >= p.block_count[a]) return -1.0f;
         long long index = b.x + (long long)p.block_count.x * (b.y + (long long)p.block_count.y * b.z);
         if (p.mode == Mode::mip) {
-            for (int s = 0; s < p.source_count; ++s) {
+            for (int s = 0; s < Sources; ++s) {
                 if (p.source[s].weight <= 0) continue;
                 float top = clampf((p.source[s].block_max[index] - p.source[s].range_min) * p.source[s].range_scale,
                                    0.0f, 1.0f);
@@ -235,7 +237,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
     Vec3 color{0, 0, 0};
     float v_front[2] = {0, 0}, v_back[2] = {0, 0};
     int sampled_k = -2;  // the k whose back value v_back holds, for reuse as the next front
-    const int n = p.source_count;
+    const int n = Sources;
 
     for (int k = k_begin; k <= k_end; ++k) {
         float a = lattice.boundary(k), b = lattice.boundary(k + 1);

@@ -34,6 +34,16 @@ std::string source_key(const SourceSpec& s, Sampling sampling) {
            sampling_name(sampling);
 }
 
+// The derived scalar of every stored cell of a field, x fastest.
+void derive_scalar(Backend backend, FieldView f, Expression e, float* out) {
+    long long stored = (long long)f.extent.x * f.extent.y * f.extent.z;
+    parallel_for(backend, "derive_scalar", stored, [=] IRIS_CPU_GPU(long long cell) {
+        int i = int(cell % f.extent.x), j = int((cell / f.extent.x) % f.extent.y),
+            k = int(cell / ((long long)f.extent.x * f.extent.y));
+        out[cell] = field_value(f, e, f.data_lo.x + i, f.data_lo.y + j, f.data_lo.z + k);
+    });
+}
+
 // A buffer of at least `count` elements, kept between frames (no allocation per frame).
 template <typename T>
 Buffer<T>& reuse(Buffer<T>& buffer, size_t count) {
@@ -44,10 +54,17 @@ Buffer<T>& reuse(Buffer<T>& buffer, size_t count) {
 template <typename Sampler>
 void launch_raycast(Backend backend, const RenderParams& p, const Sampler* samplers, long long pixels) {
     Sampler a = samplers[0], b = samplers[1];
-    parallel_for(backend, "raycast", pixels, [=] IRIS_CPU_GPU(long long pixel) {
-        Sampler pair[2] = {a, b};
-        render_pixel(p, pair, pixel);
-    });
+    if (p.source_count == 1) {
+        parallel_for(backend, "raycast", pixels, [=] IRIS_CPU_GPU(long long pixel) {
+            Sampler one[1] = {a};
+            render_pixel<Sampler, 1>(p, one, pixel);
+        });
+    } else {
+        parallel_for(backend, "raycast", pixels, [=] IRIS_CPU_GPU(long long pixel) {
+            Sampler pair[2] = {a, b};
+            render_pixel<Sampler, 2>(p, pair, pixel);
+        });
+    }
 }
 
 }  // namespace
@@ -159,14 +176,7 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     Expression ranges_expression = expression;
     if (sampling != Sampling::direct) {
         p.dense = Buffer<float>(backend_, size_t(stored));
-        FieldView f = p.field;
-        Expression e = expression;
-        float* out = p.dense.data();
-        parallel_for(backend_, "derive_source", stored, [=] IRIS_CPU_GPU(long long cell) {
-            int i = int(cell % f.extent.x), j = int((cell / f.extent.x) % f.extent.y),
-                k = int(cell / ((long long)f.extent.x * f.extent.y));
-            out[cell] = field_value(f, e, f.data_lo.x + i, f.data_lo.y + j, f.data_lo.z + k);
-        });
+        derive_scalar(backend_, p.field, expression, p.dense.data());
         ranges_from = scalar_view(p.dense.data(), p.field.data_lo, p.field.extent);
         ranges_expression = Expression{};
     }

@@ -15,3 +15,10 @@
 #else
 #define IRIS_DEVICE_PASS 0
 #endif
+
+// Unrolls a loop with a compile-time trip count on the GPU, so that arrays it indexes stay in registers.
+#if defined(__CUDACC__)
+#define IRIS_UNROLL _Pragma("unroll")
+#else
+#define IRIS_UNROLL
+#endif

@@ -107,10 +107,10 @@ IRIS_CPU_GPU inline float gradient_factor(const SourceParams& s, float g) {
 }
 
 // One ray's view of the sources: sampling, normalisation, gradients.
-template <typename Sampler>
+template <typename Sampler, int Sources>
 struct RaySources {
     const RenderParams& p;
-    const Sampler* samplers;
+    Sampler samplers[Sources];  // by value: a pointer would force them into local memory
     Vec3 u_origin, u_direction;  // cell-centre coordinates along the ray: u(t) = u_origin + t*u_direction
     Vec3 max_u;
 
@@ -165,7 +165,7 @@ IRIS_CPU_GPU inline Interval clipped_interval(const RenderParams& p, Vec3 e_orig
 // `Sources` (1 or 2) is a template argument so that the per-source loops unroll and their small
 // arrays stay in registers on the GPU.
 template <typename Sampler, int Sources>
-IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samplers, long long pixel) {
+IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&samplers)[Sources], long long pixel) {
     int px = int(pixel % p.camera.width), py = int(pixel / p.camera.width);
     Vec4 out{0, 0, 0, 0};
     float out_depth = INFINITY;
@@ -198,8 +198,9 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
     int k_begin = maxi(lattice.first - 1, int(floorf(c0 / dt)) - 1);
     int k_end = mini(lattice.last, int(ceilf(c1 / dt)) + 1);
 
-    RaySources<Sampler> rs{p, samplers, e_origin - Vec3{0.5f, 0.5f, 0.5f}, e_direction,
-                           to_vec3(p.grid.cells) - Vec3{1, 1, 1}};
+    RaySources<Sampler, Sources> rs{p, {}, e_origin - Vec3{0.5f, 0.5f, 0.5f}, e_direction,
+                                    to_vec3(p.grid.cells) - Vec3{1, 1, 1}};
+    IRIS_UNROLL for (int s = 0; s < Sources; ++s) rs.samplers[s] = samplers[s];
     // The brick's half-open box, closed where it meets the volume's upper faces.
     auto owns = [&](Vec3 e) {
         for (int a = 0; a < 3; ++a) {
@@ -218,7 +219,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
             if (local[a] < 0 || b[a] >= p.block_count[a]) return -1.0f;
         long long index = b.x + (long long)p.block_count.x * (b.y + (long long)p.block_count.y * b.z);
         if (p.mode == Mode::mip) {
-            for (int s = 0; s < Sources; ++s) {
+            IRIS_UNROLL for (int s = 0; s < Sources; ++s) {
                 if (p.source[s].weight <= 0) continue;
                 float top = clampf((p.source[s].block_max[index] - p.source[s].range_min) * p.source[s].range_scale,
                                    0.0f, 1.0f);
@@ -258,7 +259,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
             if (middle > c1) break;
             continue;
         }
-        for (int s = 0; s < n; ++s) {
+        IRIS_UNROLL for (int s = 0; s < n; ++s) {
             v_front[s] = (sampled_k == k - 1) ? v_back[s] : rs.value(s, a);
             v_back[s] = rs.value(s, b);
         }
@@ -267,7 +268,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
         float seg_length = b - a;
 
         if (p.mode == Mode::mip) {
-            for (int s = 0; s < n; ++s) {
+            IRIS_UNROLL for (int s = 0; s < n; ++s) {
                 float m = fmaxf(v_front[s], v_back[s]);
                 if (m > best[s]) {
                     best[s] = m;
@@ -280,7 +281,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
         if (p.mode == Mode::iso) {
             float hit = INFINITY;
             int hit_source = -1;
-            for (int s = 0; s < n; ++s) {
+            IRIS_UNROLL for (int s = 0; s < n; ++s) {
                 if (p.source[s].weight <= 0) continue;
                 float f0 = v_front[s] - p.iso_value, f1 = v_back[s] - p.iso_value;
                 if (!((f0 < 0 && f1 >= 0) || (f0 >= 0 && f1 < 0))) continue;
@@ -317,7 +318,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
 
         // Alpha: emission-absorption of the sources mixed as one medium (SPEC §3).
         float factor[2] = {1, 1};
-        for (int s = 0; s < n; ++s) {
+        IRIS_UNROLL for (int s = 0; s < n; ++s) {
             factor[s] = p.source[s].weight;
             if (p.source[s].gradient_points > 0 && factor[s] > 0) {
                 float L = p.reference_length;
@@ -332,7 +333,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
             // emission follows as C * alpha' / alpha (exact for constant colour).
             float tau_sum = 0;
             Vec3 weighted{0, 0, 0};
-            for (int s = 0; s < n; ++s) {
+            IRIS_UNROLL for (int s = 0; s < n; ++s) {
                 if (factor[s] <= 0) continue;
                 Vec4 e = lookup_table(p.source[s], v_front[s], v_back[s]);
                 float tau = e.w * factor[s];
@@ -353,7 +354,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler* samp
                 float w = (q + 0.5f) / kPartialSubsteps;
                 float tau = 0;
                 Vec3 emission{0, 0, 0};
-                for (int s = 0; s < n; ++s) {
+                IRIS_UNROLL for (int s = 0; s < n; ++s) {
                     if (factor[s] <= 0) continue;
                     Vec4 c = lookup_transfer(p.source[s].transfer, v_front[s] + (v_back[s] - v_front[s]) * w);
                     float kappa = -logf(1.0f - fminf(c.w, kOpacityCap)) * factor[s] * h;

@@ -51,18 +51,21 @@ Buffer<T>& reuse(Buffer<T>& buffer, size_t count) {
     return buffer;
 }
 
+// The parameters live in a one-element buffer of the backend: a kernel that took their address in
+// parameter space would copy the whole struct to local memory per thread.
 template <typename Sampler>
-void launch_raycast(Backend backend, const RenderParams& p, const Sampler* samplers, long long pixels) {
+void launch_raycast(Backend backend, const RenderParams* params, int source_count, const Sampler* samplers,
+                    long long pixels) {
     Sampler a = samplers[0], b = samplers[1];
-    if (p.source_count == 1) {
+    if (source_count == 1) {
         parallel_for(backend, "raycast", pixels, [=] IRIS_CPU_GPU(long long pixel) {
             Sampler one[1] = {a};
-            render_pixel<Sampler, 1>(p, one, pixel);
+            render_pixel<Sampler, 1>(*params, one, pixel);
         });
     } else {
         parallel_for(backend, "raycast", pixels, [=] IRIS_CPU_GPU(long long pixel) {
             Sampler pair[2] = {a, b};
-            render_pixel<Sampler, 2>(p, pair, pixel);
+            render_pixel<Sampler, 2>(*params, pair, pixel);
         });
     }
 }
@@ -101,7 +104,8 @@ Renderer::Renderer(Backend backend, std::shared_ptr<TableCache> tables)
       out_rgba_(backend, 0),
       out_depth_(backend, 0),
       out_maximum_(backend, 0),
-      block_flags_(backend, 0) {}
+      block_flags_(backend, 0),
+      params_(backend, 0) {}
 Renderer::~Renderer() = default;
 
 void Renderer::set_domain(Grid grid, Brick brick) {
@@ -330,6 +334,8 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
     p.rgba = rgba.data();
     p.depth = depth.data();
 
+    Buffer<RenderParams>& params = reuse(params_, 1);
+    params.upload(&p, 1);
     synchronize(backend_);
     Stopwatch stopwatch(backend_);
     stopwatch.start();
@@ -337,18 +343,18 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
         TextureSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
             samplers[s] = {prepared[s]->texture.handle(), prepared[s]->field.data_lo, prepared[s]->field.extent};
-        launch_raycast(backend_, p, samplers, pixels);
+        launch_raycast(backend_, params.data(), p.source_count, samplers, pixels);
     } else if (common == Sampling::derived) {
         DenseSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
             samplers[s] = {prepared[s]->dense.data(), prepared[s]->field.data_lo, prepared[s]->field.extent,
                            prepared[s]->nearest};
-        launch_raycast(backend_, p, samplers, pixels);
+        launch_raycast(backend_, params.data(), p.source_count, samplers, pixels);
     } else {
         DirectSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
             samplers[s] = {prepared[s]->field, prepared[s]->expression, prepared[s]->nearest};
-        launch_raycast(backend_, p, samplers, pixels);
+        launch_raycast(backend_, params.data(), p.source_count, samplers, pixels);
     }
     double raycast_ms = stopwatch.stop_ms();
     timings_ = pending_;

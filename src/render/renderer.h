@@ -14,6 +14,7 @@
 #include "exec/device.h"
 #include "render/field.h"
 #include "render/image.h"
+#include "render/raycast.h"
 
 namespace iris {
 
@@ -81,7 +82,8 @@ private:
     RenderTimings pending_;
     Buffer<Vec4> out_rgba_;  // kept between frames
     Buffer<float> out_depth_, out_maximum_;
-    Buffer<uint8_t> block_flags_;  // preparation since the last render, reported with the next
+    Buffer<uint8_t> block_flags_;
+    Buffer<RenderParams> params_;  // preparation since the last render, reported with the next
 };
 
 // A camera looking along -direction at the grid's centre from the distance at which the grid's

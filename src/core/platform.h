@@ -22,3 +22,10 @@
 #else
 #define IRIS_UNROLL
 #endif
+
+// Forces inlining on the GPU where a call would pass a struct through local memory.
+#if defined(__CUDACC__)
+#define IRIS_INLINE __forceinline__
+#else
+#define IRIS_INLINE inline
+#endif

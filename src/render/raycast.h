@@ -74,13 +74,13 @@ IRIS_CPU_GPU inline float depth_over_opacity(float tau) {
     return tau / (1.0f - fast_exp(-tau));
 }
 
-IRIS_CPU_GPU inline Vec4 lookup_transfer(const Vec4* table, float v) {
+IRIS_CPU_GPU IRIS_INLINE Vec4 lookup_transfer(const Vec4* table, float v) {
     float x = clampf(v, 0.0f, 1.0f) * float(kTransferTableSize - 1);
     int i = mini(int(x), kTransferTableSize - 2);
     return lerp(table[i], table[i + 1], x - float(i));
 }
 
-IRIS_CPU_GPU inline Vec4 lookup_table(const SourceParams& s, float front, float back) {
+IRIS_CPU_GPU IRIS_INLINE Vec4 lookup_table(const SourceParams& s, float front, float back) {
     float scale = float(s.table_size - 1);
 #if IRIS_DEVICE_PASS
     if (s.table_texture) {
@@ -114,15 +114,15 @@ struct RaySources {
     Vec3 u_origin, u_direction;  // cell-centre coordinates along the ray: u(t) = u_origin + t*u_direction
     Vec3 max_u;
 
-    IRIS_CPU_GPU float value_at(int s, Vec3 u) const {
+    IRIS_CPU_GPU IRIS_INLINE float value_at(int s, Vec3 u) const {
         u = {clampf(u.x, 0.0f, max_u.x), clampf(u.y, 0.0f, max_u.y), clampf(u.z, 0.0f, max_u.z)};
         const SourceParams& sp = p.source[s];
         return clampf((samplers[s](u) - sp.range_min) * sp.range_scale, 0.0f, 1.0f);
     }
-    IRIS_CPU_GPU Vec3 point(float t) const { return u_origin + u_direction * t; }
-    IRIS_CPU_GPU float value(int s, float t) const { return value_at(s, point(t)); }
+    IRIS_CPU_GPU IRIS_INLINE Vec3 point(float t) const { return u_origin + u_direction * t; }
+    IRIS_CPU_GPU IRIS_INLINE float value(int s, float t) const { return value_at(s, point(t)); }
     // Gradient of the normalised value in world units, by central differences half a cell apart.
-    IRIS_CPU_GPU Vec3 gradient(int s, Vec3 u) const {
+    IRIS_CPU_GPU IRIS_INLINE Vec3 gradient(int s, Vec3 u) const {
         const float h = 0.5f;
         Vec3 g;
         for (int a = 0; a < 3; ++a) {
@@ -301,7 +301,9 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
                 }
             }
             if (hit_source < 0) continue;
-            Vec3 g = rs.gradient(hit_source, rs.point(hit));
+            // Constant source indices only: a runtime index into the samplers would put them in local memory.
+            Vec3 hit_point = rs.point(hit);
+            Vec3 g = (Sources > 1 && hit_source == 1) ? rs.gradient(Sources - 1, hit_point) : rs.gradient(0, hit_point);
             float g_length = length(g);
             // Where the gradient vanishes the surface faces the viewer: no black spots.
             Vec3 normal = g_length > 1e-12f ? g * (1.0f / g_length) : -ray.direction;

@@ -20,7 +20,7 @@ namespace iris {
 // (inclusive), so a caller with too few guard cells reads the nearest stored cell instead of
 // leaving the array.
 template <typename Fetch>
-IRIS_CPU_GPU inline float reconstruct(Vec3 u, Int3 lo, Int3 hi, bool nearest, const Fetch& fetch) {
+IRIS_CPU_GPU IRIS_INLINE float reconstruct(Vec3 u, Int3 lo, Int3 hi, bool nearest, const Fetch& fetch) {
     if (nearest) {
         int i = clampi(int(floorf(u.x + 0.5f)), lo.x, hi.x);
         int j = clampi(int(floorf(u.y + 0.5f)), lo.y, hi.y);
@@ -46,7 +46,7 @@ struct DirectSampler {
     Expression expression;
     bool nearest = false;
 
-    IRIS_CPU_GPU float operator()(Vec3 u) const {
+    IRIS_CPU_GPU IRIS_INLINE float operator()(Vec3 u) const {
         Int3 lo = field.data_lo;
         Int3 hi{lo.x + field.extent.x - 1, lo.y + field.extent.y - 1, lo.z + field.extent.z - 1};
         return reconstruct(u, lo, hi, nearest,
@@ -59,7 +59,7 @@ struct DenseSampler {
     Int3 data_lo, extent;
     bool nearest = false;
 
-    IRIS_CPU_GPU float operator()(Vec3 u) const {
+    IRIS_CPU_GPU IRIS_INLINE float operator()(Vec3 u) const {
         Int3 hi{data_lo.x + extent.x - 1, data_lo.y + extent.y - 1, data_lo.z + extent.z - 1};
         const float* v = values;
         Int3 lo = data_lo, e = extent;
@@ -73,7 +73,7 @@ struct TextureSampler {
     uint64_t texture = 0;  // cudaTextureObject_t over the stored cells, filtering chosen at creation
     Int3 data_lo, extent;
 
-    IRIS_CPU_GPU float operator()(Vec3 u) const {
+    IRIS_CPU_GPU IRIS_INLINE float operator()(Vec3 u) const {
 #if IRIS_DEVICE_PASS
         // Texel centres sit at integer + 1/2 in unnormalised coordinates. Clamp to the stored cells as
         // the software samplers do; the texture's own clamp then never triggers.

@@ -191,8 +191,7 @@ int run(int argc, char** argv) {
     RenderOptions options;
     options.preview_factor = o.preview;
     SerialTimings timings;
-    // Two guard layers: enough for alpha and mip (one) and for iso-surface gradients (two).
-    LocalImage image = render_serial(backend, grid, Decomposition{o.decomposition}, 2, load, scene, options, &timings);
+    LocalImage image = render_serial(backend, grid, Decomposition{o.decomposition}, load, scene, options, &timings);
     RgbImage frame = finish_image(image, scene);
     auto t_write = Clock::now();
     if (o.out_path.size() >= 4 && o.out_path.substr(o.out_path.size() - 4) == ".pfm")

@@ -14,12 +14,12 @@ void guarded_region(Grid grid, Brick brick, int guard, Int3& data_lo, Int3& exte
     }
 }
 
-LocalImage render_serial(Backend backend, Grid grid, Decomposition decomposition, int guard,
-                         const BrickLoader& load, const Scene& scene, RenderOptions options,
+LocalImage render_serial(Backend backend, Grid grid, Decomposition decomposition, const BrickLoader& load, const Scene& scene, RenderOptions options,
                          SerialTimings* timings) {
     using Clock = std::chrono::steady_clock;
     auto ms = [](Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); };
     SerialTimings local_timings;
+    int guard = required_guard(scene, options);
     struct Part {
         std::unique_ptr<Renderer> renderer;
         std::vector<Buffer<float>> memory;

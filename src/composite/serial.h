@@ -22,6 +22,7 @@ struct BrickField {
 using BrickLoader = std::function<std::vector<BrickField>(Int3 data_lo, Int3 extent)>;
 
 // The stored region of a brick: the brick plus `guard` cells each side, clamped to the volume.
+// render_serial loads required_guard(scene, options) layers.
 void guarded_region(Grid grid, Brick brick, int guard, Int3& data_lo, Int3& extent);
 
 struct SerialTimings {
@@ -29,8 +30,7 @@ struct SerialTimings {
     double load_ms = 0, composite_ms = 0;
 };
 
-LocalImage render_serial(Backend backend, Grid grid, Decomposition decomposition, int guard,
-                         const BrickLoader& load, const Scene& scene, RenderOptions options,
+LocalImage render_serial(Backend backend, Grid grid, Decomposition decomposition, const BrickLoader& load, const Scene& scene, RenderOptions options,
                          SerialTimings* timings = nullptr);
 
 }  // namespace iris

@@ -18,7 +18,7 @@ void blend_behind(LocalImage& front, const LocalImage& back) {
             for (int s = 0; s < 2; ++s) {
                 if (back.maximum[2 * i + s] > front.maximum[2 * i + s]) {
                     front.maximum[2 * i + s] = back.maximum[2 * i + s];
-                    if (s == 0) front.depth[i] = back.depth[i];
+                    if (s == front.depth_source) front.depth[i] = back.depth[i];
                 }
             }
         } else {

@@ -15,6 +15,7 @@ namespace iris {
 struct LocalImage {
     int width = 0, height = 0;
     Mode mode = Mode::alpha;
+    int depth_source = 0;  // mip: the source whose maximum the depth follows
     std::vector<Vec4> rgba;
     std::vector<float> depth;
     std::vector<float> maximum;  // 2 per pixel, mip only

@@ -18,7 +18,9 @@
 namespace iris {
 
 constexpr float kOpacityCap = 1.0f - 1e-6f;  // SPEC §3: A capped just below 1, so extinction stays finite
+// Sub-slabs of a partial segment: at least 8, more where its value sweeps more of the table.
 constexpr int kPartialSubsteps = 8;
+constexpr int kMaxPartialSubsteps = 64;
 
 // Per-source state a kernel needs, all in the backend's memory.
 struct SourceParams {
@@ -60,18 +62,13 @@ struct RenderParams {
     float* maximum = nullptr;  // 2 per pixel, -1 where the ray met no sample
 };
 
-IRIS_CPU_GPU inline float fast_exp(float x) {
-#if IRIS_DEVICE_PASS
-    return __expf(x);
-#else
-    return expf(x);
-#endif
-}
+// The opacity of an optical depth, 1 - exp(-tau), without the cancellation of a faint medium.
+IRIS_CPU_GPU inline float opacity_of(float tau) { return -expm1f(-tau); }
 
 // x / (1 - exp(-x)), finite at 0: turns opacities back into optical depths without dividing by zero.
 IRIS_CPU_GPU inline float depth_over_opacity(float tau) {
     if (tau < 1e-4f) return 1.0f + 0.5f * tau;
-    return tau / (1.0f - fast_exp(-tau));
+    return tau / opacity_of(tau);
 }
 
 IRIS_CPU_GPU IRIS_INLINE Vec4 lookup_transfer(const Vec4* table, float v) {
@@ -133,6 +130,11 @@ struct RaySources {
         return g;
     }
 };
+
+// The source whose maximum gives a mip pixel its depth: A, unless A has no weight.
+IRIS_CPU_GPU inline int mip_depth_source(const RenderParams& p) {
+    return (p.source_count > 1 && p.source[0].weight <= 0) ? 1 : 0;
+}
 
 // Segment boundaries of a ray: index k in [first-1, last+1]; k = first-1 is T0, k = last+1 is T1.
 struct Lattice {
@@ -236,6 +238,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
 
     float transmittance = 1.0f;
     Vec3 color{0, 0, 0};
+    const int depth_source = mip_depth_source(p);
     float v_front[2] = {0, 0}, v_back[2] = {0, 0};
     int sampled_k = -2;  // the k whose back value v_back holds, for reuse as the next front
     const int n = Sources;
@@ -272,7 +275,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
                 float m = fmaxf(v_front[s], v_back[s]);
                 if (m > best[s]) {
                     best[s] = m;
-                    if (s == 0 || p.source[0].weight <= 0) out_depth = v_front[s] >= v_back[s] ? a : b;
+                    if (s == depth_source) out_depth = v_front[s] >= v_back[s] ? a : b;
                 }
             }
             continue;
@@ -344,16 +347,19 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
                 weighted = weighted + c * (factor[s] * depth_over_opacity(e.w));
                 tau_sum += tau;
             }
-            seg_alpha = 1.0f - fast_exp(-tau_sum);
+            seg_alpha = opacity_of(tau_sum);
             seg_color = weighted * (seg_alpha / fmaxf(tau_sum, 1e-30f));
             if (tau_sum < 1e-6f) seg_color = weighted * (1.0f - 0.5f * tau_sum);
         } else {
             // A partial segment: homogeneous sub-slabs over its true length.
-            float h = seg_length / p.reference_length / kPartialSubsteps;  // in reference lengths
+            float sweep = 0;
+            IRIS_UNROLL for (int s = 0; s < n; ++s) sweep = fmaxf(sweep, fabsf(v_back[s] - v_front[s]));
+            int substeps = mini(kPartialSubsteps + int(ceilf(sweep * (p.source[0].table_size - 1))), kMaxPartialSubsteps);
+            float h = seg_length / p.reference_length / substeps;  // in reference lengths
             float sub_t = 1.0f;
             seg_color = {0, 0, 0};
-            for (int q = 0; q < kPartialSubsteps; ++q) {
-                float w = (q + 0.5f) / kPartialSubsteps;
+            for (int q = 0; q < substeps; ++q) {
+                float w = (q + 0.5f) / substeps;
                 float tau = 0;
                 Vec3 emission{0, 0, 0};
                 IRIS_UNROLL for (int s = 0; s < n; ++s) {
@@ -363,7 +369,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
                     tau += kappa;
                     emission = emission + Vec3{c.x, c.y, c.z} * kappa;
                 }
-                float alpha_q = 1.0f - fast_exp(-tau);
+                float alpha_q = opacity_of(tau);
                 Vec3 cq = tau > 1e-6f ? emission * (alpha_q / tau) : emission * (1.0f - 0.5f * tau);
                 seg_color = seg_color + cq * sub_t;
                 sub_t *= 1.0f - alpha_q;

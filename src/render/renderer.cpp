@@ -98,6 +98,14 @@ public:
     std::map<std::string, std::unique_ptr<Renderer::Tables>> entries;
 };
 
+int required_guard(const Scene& scene, const RenderOptions& options) {
+    float reach = 0.5f * scene.step * options.preview_factor + 0.5f;
+    bool gradients = scene.mode == Mode::iso;
+    for (const SourceSpec& s : scene.sources) gradients = gradients || (scene.mode == Mode::alpha && !s.gradient_opacity.empty());
+    if (gradients) reach += 0.5f;
+    return std::max(1, int(std::ceil(reach)));
+}
+
 Renderer::Renderer(Backend backend, std::shared_ptr<TableCache> tables)
     : backend_(backend),
       tables_(tables ? std::move(tables) : std::make_shared<TableCache>()),
@@ -287,6 +295,19 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
         for (int s = 0; s < p.source_count; ++s) prepared[s] = &prepare(forced, s);
     }
 
+    int guard = required_guard(scene, options);
+    for (int s = 0; s < p.source_count; ++s) {
+        const FieldView& f = prepared[s]->field;
+        for (int a = 0; a < 3; ++a) {
+            bool short_low = brick_.lo[a] > 0 && brick_.lo[a] - f.data_lo[a] < guard;
+            bool short_high = brick_.hi[a] < grid_.cells[a] && f.data_lo[a] + f.extent[a] - brick_.hi[a] < guard;
+            if (short_low || short_high)
+                throw Error("field '" + scene.sources[s].name + "': this scene (" + mode_name(scene.mode) + ", step " +
+                            std::to_string(scene.step * options.preview_factor) + ") needs " + std::to_string(guard) +
+                            " guard layers at the brick's inner faces");
+        }
+    }
+
     Tables* table[kMaxSources] = {nullptr, nullptr};
     for (int s = 0; s < p.source_count; ++s) {
         const SourceSpec& spec = scene.sources[s];
@@ -366,6 +387,7 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
     image.width = width;
     image.height = height;
     image.mode = p.mode;
+    image.depth_source = mip_depth_source(p);
     image.rgba.resize(pixels);
     image.depth.resize(pixels);
     rgba.download(image.rgba.data(), pixels);

@@ -86,6 +86,11 @@ private:
     Buffer<RenderParams> params_;  // preparation since the last render, reported with the next
 };
 
+// Guard layers a brick needs at its inner faces so that its share equals the whole render: segment
+// ends reach step/2 cells past the brick, trilinear stencils half a cell more, and iso normals and
+// gradient opacity another half cell.
+int required_guard(const Scene& scene, const RenderOptions& options);
+
 // A camera looking along -direction at the grid's centre from the distance at which the grid's
 // corners reach `fill` of the half image (1: to the border).
 CameraSpec framing_camera(Grid grid, Vec3 direction, Vec3 up, int width, int height, float fill, float fov_y_deg = 45);

@@ -91,15 +91,86 @@ TEST(Bricks, SplitRendersEqualTheWhole) {
         for (const CameraSpec& camera : cameras) {
             scene.camera = camera;
             scene.camera_set = true;
-            LocalImage whole = render_serial(backend(), grid, Decomposition{{1, 1, 1}}, 2, load, scene, options);
+            LocalImage whole = render_serial(backend(), grid, Decomposition{{1, 1, 1}}, load, scene, options);
             RgbImage whole_frame = finish_image(whole, scene);
             for (Int3 split : splits) {
-                LocalImage parts = render_serial(backend(), grid, Decomposition{split}, 2, load, scene, options);
+                LocalImage parts = render_serial(backend(), grid, Decomposition{split}, load, scene, options);
                 EXPECT_LT(max_difference(finish_image(parts, scene), whole_frame), 1e-5f)
                     << mode_name(mode) << " split " << split.x << "x" << split.y << "x" << split.z << " camera at "
                     << camera.position.x << "," << camera.position.y << "," << camera.position.z;
             }
         }
+    }
+}
+
+// Scenes that reach further past a brick (iso normals, gradient opacity, large steps, previews)
+// load more guard layers and still split exactly; mip depths follow the weighted source.
+TEST(Bricks, GuardsFollowTheScene) {
+    Grid grid{{20, 16, 18}, {1, 1, 1}, {0, 0, 0}};
+    std::vector<float> a = make_example("blobs", "density", grid.cells, 31);
+    std::vector<float> b = make_example("blobs", "density", grid.cells, 32);
+    BrickLoader load = [&](Int3 lo, Int3 extent) {
+        std::vector<BrickField> fields{{"density", 1, {}}, {"shell", 1, {}}};
+        for (int k = 0; k < extent.z; ++k)
+            for (int j = 0; j < extent.y; ++j)
+                for (int i = 0; i < extent.x; ++i) {
+                    size_t g = (lo.x + i) + size_t(grid.cells.x) * ((lo.y + j) + size_t(grid.cells.y) * (lo.z + k));
+                    fields[0].values.push_back(a[g]);
+                    fields[1].values.push_back(b[g]);
+                }
+        return fields;
+    };
+    RenderOptions options;
+    options.termination = 0;
+    struct Variant {
+        const char* name;
+        Mode mode;
+        float step, iso, weight;
+        bool gradient;
+        int preview;
+    };
+    const Variant variants[] = {{"iso near faces", Mode::iso, 0.5f, 0.3f, 0.7f, false, 1},
+                                {"gradient opacity", Mode::alpha, 0.5f, 0.5f, 0.7f, true, 1},
+                                {"step 2", Mode::alpha, 2.0f, 0.5f, 0.7f, false, 1},
+                                {"preview 4", Mode::alpha, 0.5f, 0.5f, 0.7f, false, 4},
+                                {"mip, weight_a 0", Mode::mip, 0.5f, 0.5f, 0.0f, false, 1}};
+    for (const Variant& v : variants) {
+        Scene scene = scene_with(std::string(kSmoothTf) + "," + kSecondTf, 36, 30);
+        scene.mode = v.mode;
+        scene.step = v.step;
+        scene.iso_value = v.iso;
+        scene.weight_a = v.weight;
+        if (v.gradient) scene.sources[0].gradient_opacity = {{0, 0.2f}, {0.1f, 1}};
+        scene.camera = oblique(grid, {0.5f, 0.4f, 1});
+        scene.camera_set = true;
+        options.preview_factor = v.preview;
+        LocalImage whole = render_serial(backend(), grid, Decomposition{{1, 1, 1}}, load, scene, options);
+        LocalImage parts = render_serial(backend(), grid, Decomposition{{2, 2, 2}}, load, scene, options);
+        EXPECT_LT(max_difference(finish_image(parts, scene), finish_image(whole, scene)), 1e-5f) << v.name;
+        for (size_t i = 0; i < whole.depth.size(); ++i)
+            if (std::isfinite(whole.depth[i])) ASSERT_NEAR(parts.depth[i], whole.depth[i], 1e-3f) << v.name;
+    }
+}
+
+TEST(Bricks, TooFewGuardLayersAreNamed) {
+    Grid grid{{16, 16, 16}, {1, 1, 1}, {0, 0, 0}};
+    Renderer renderer(backend());
+    renderer.set_domain(grid, Brick{{0, 0, 0}, {8, 16, 16}});
+    Int3 lo{0, 0, 0}, extent{9, 16, 16};  // one guard layer beyond x = 8
+    std::vector<float> values = make_example("blobs", "density", extent, 2);
+    Buffer<float> memory(backend(), values.size());
+    memory.upload(values.data(), values.size());
+    renderer.set_field("density", scalar_view(memory.data(), lo, extent));
+    Scene scene = scene_with(kSmoothTf, 16, 16);
+    scene.camera = oblique(grid, {0.5f, 0.4f, 1});
+    scene.camera_set = true;
+    EXPECT_NO_THROW(renderer.render(scene));  // alpha at step 0.5 needs one layer
+    scene.mode = Mode::iso;
+    try {
+        renderer.render(scene);
+        FAIL() << "iso needs two guard layers";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("needs 2 guard layers"), std::string::npos) << e.what();
     }
 }
 

@@ -31,6 +31,7 @@ find_package(OpenMP REQUIRED)
 find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(GTest REQUIRED)
+find_package(MPI REQUIRED COMPONENTS CXX)
 
 # Files that launch kernels through the parallel-for layer: compiled by nvcc when CUDA is on, so
 # that one source serves both backends.

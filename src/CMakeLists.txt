@@ -16,5 +16,6 @@ add_library(iris_io STATIC io/raw.cpp io/pfm.cpp io/png.cpp io/synthetic.cpp)
 iris_kernel_sources(io/synthetic.cpp)
 target_link_libraries(iris_io PUBLIC iris_exec PRIVATE PNG::PNG)
 
-add_library(iris_composite STATIC composite/decomposition.cpp composite/serial.cpp)
-target_link_libraries(iris_composite PUBLIC iris_render)
+add_library(iris_composite STATIC composite/decomposition.cpp composite/serial.cpp composite/compositor.cpp
+  composite/pixels.cpp composite/distributed.cpp)
+target_link_libraries(iris_composite PUBLIC iris_render MPI::MPI_CXX)

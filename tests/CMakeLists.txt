@@ -10,4 +10,18 @@ set_tests_properties(unit PROPERTIES LABELS "cpu" ENVIRONMENT "IRIS_TEST_BACKEND
 add_test(NAME gpu COMMAND iris_tests)
 set_tests_properties(gpu PROPERTIES LABELS "gpu" ENVIRONMENT "IRIS_TEST_BACKEND=cuda" SKIP_RETURN_CODE 77)
 
+# Compositing under real mpirun, oversubscribed on CI's two cores.
+add_executable(iris_mpi_tests mpi/composite_test.cpp)
+target_link_libraries(iris_mpi_tests PRIVATE iris_composite iris_io)
+foreach(spec "1|1 1 1" "2|2 1 1 1 2 1 1 1 2" "3|3 1 1" "4|2 2 1 2 1 2 1 2 2" "5|5 1 1" "6|3 2 1" "8|2 2 2 4 2 1")
+  string(REPLACE "|" ";" parts "${spec}")
+  list(GET parts 0 ranks)
+  list(GET parts 1 bricks)
+  separate_arguments(bricks)
+  add_test(NAME mpi_composite_${ranks}
+           COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np ${ranks} $<TARGET_FILE:iris_mpi_tests> ${bricks})
+  set_tests_properties(mpi_composite_${ranks} PROPERTIES LABELS "cpu;mpi"
+    ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
+endforeach()
+
 add_subdirectory(cli)

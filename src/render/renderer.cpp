@@ -299,8 +299,9 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
     for (int s = 0; s < p.source_count; ++s) {
         const FieldView& f = prepared[s]->field;
         for (int a = 0; a < 3; ++a) {
-            bool short_low = brick_.lo[a] > 0 && brick_.lo[a] - f.data_lo[a] < guard;
-            bool short_high = brick_.hi[a] < grid_.cells[a] && f.data_lo[a] + f.extent[a] - brick_.hi[a] < guard;
+            // Within `guard` cells of the volume's faces the samplers clamp to the edge anyway.
+            bool short_low = f.data_lo[a] > std::max(brick_.lo[a] - guard, 0);
+            bool short_high = f.data_lo[a] + f.extent[a] < std::min(brick_.hi[a] + guard, grid_.cells[a]);
             if (short_low || short_high)
                 throw Error("field '" + scene.sources[s].name + "': this scene (" + mode_name(scene.mode) + ", step " +
                             std::to_string(scene.step * options.preview_factor) + ") needs " + std::to_string(guard) +

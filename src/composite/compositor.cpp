@@ -1,0 +1,206 @@
+#include "composite/compositor.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "composite/pixels.h"
+#include "core/error.h"
+
+namespace iris {
+
+Strategy parse_strategy(const std::string& name) {
+    if (name == "auto") return Strategy::automatic;
+    if (name == "direct-send") return Strategy::direct_send;
+    if (name == "binary-swap") return Strategy::binary_swap;
+    if (name == "radix-k") return Strategy::radix_k;
+    throw Error("compositor '" + name + "': expected direct-send, binary-swap, radix-k or auto");
+}
+
+const char* strategy_name(Strategy strategy) {
+    switch (strategy) {
+        case Strategy::direct_send: return "direct-send";
+        case Strategy::binary_swap: return "binary-swap";
+        case Strategy::radix_k: return "radix-k";
+        default: return "auto";
+    }
+}
+
+Strategy choose_strategy(int ranks, long long pixels) {
+    if (ranks <= 2) return Strategy::direct_send;
+    if ((ranks & (ranks - 1)) == 0) return Strategy::binary_swap;
+    return pixels >= 1 << 20 ? Strategy::radix_k : Strategy::direct_send;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Round sizes whose product is `n`: prime factors, merged while the product stays within `k`.
+std::vector<int> factor_rounds(int n, int k) {
+    std::vector<int> primes;
+    for (int p = 2; n > 1; ++p)
+        while (n % p == 0) {
+            primes.push_back(p);
+            n /= p;
+        }
+    std::vector<int> rounds;
+    for (int p : primes) {
+        if (!rounds.empty() && rounds.back() * p <= k) rounds.back() *= p;
+        else rounds.push_back(p);
+    }
+    return rounds;
+}
+
+struct Region {
+    long long lo = 0, hi = 0;
+};
+
+Region part_of(Region r, int parts, int index) {
+    long long n = r.hi - r.lo;
+    return {r.lo + n * index / parts, r.lo + n * (index + 1) / parts};
+}
+
+// The region a virtual position ends with after all rounds.
+Region final_region(long long pixels, const std::vector<int>& rounds, int position) {
+    Region r{0, pixels};
+    int stride = 1;
+    for (int f : rounds) {
+        r = part_of(r, f, (position / stride) % f);
+        stride *= f;
+    }
+    return r;
+}
+
+}  // namespace
+
+LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<int>& order,
+                     const CompositeOptions& options, CompositeStats* stats) {
+    int rank = 0, size = 1;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
+    if (int(order.size()) != size) throw Error("composite: the visibility order must list every rank once");
+    if (options.display_rank < 0 || options.display_rank >= size) throw Error("composite: display rank outside the communicator");
+    if (options.radix < 2) throw Error("composite: radix-k needs k >= 2");
+    CompositeStats local;
+    PixelRecords records(mine);
+    const long long pixels = records.pixels();
+    const int width = records.width;
+    Strategy strategy = options.strategy == Strategy::automatic ? choose_strategy(size, pixels) : options.strategy;
+    local.strategy = strategy;
+
+    int position = int(std::find(order.begin(), order.end(), rank) - order.begin());
+    if (position == size) throw Error("composite: this rank is missing from the visibility order");
+
+    // Binary-swap folds pairs of neighbours (2i, 2i+1) until a power of two remains: the back one of
+    // each pair hands its whole image to the front one and then waits for the gather.
+    int virtual_count = size, folded = 0;
+    if (strategy == Strategy::binary_swap) {
+        int power = 1;
+        while (power * 2 <= size) power *= 2;
+        folded = size - power;
+        virtual_count = power;
+    }
+    auto virtual_of = [&](int pos) { return pos < 2 * folded ? pos / 2 : pos - folded; };
+    auto first_position_of = [&](int v) { return v < folded ? 2 * v : v + folded; };
+    auto t0 = Clock::now();
+    const int tag = 7301;
+    bool active = true;
+    if (folded && position < 2 * folded) {
+        int partner = order[position ^ 1];
+        std::vector<uint8_t> message;
+        if (position & 1) {
+            encode_pixels(records, 0, pixels, options, message, local);
+            MPI_Send(message.data(), int(message.size()), MPI_BYTE, partner, tag, comm);
+            active = false;
+        } else {
+            receive_message(comm, partner, tag, message);
+            PixelRecords back = records.empty_like();
+            decode_pixels(message, back, 0, pixels);
+            records.blend_behind(back, 0, pixels);
+        }
+    }
+
+    std::vector<int> rounds;
+    if (strategy == Strategy::direct_send) rounds = {virtual_count};
+    else if (strategy == Strategy::binary_swap) rounds = std::vector<int>(size_t(std::log2(double(virtual_count)) + 0.5), 2);
+    else rounds = factor_rounds(virtual_count, options.radix);
+    if (virtual_count == 1) rounds.clear();
+    local.rounds = rounds;
+
+    int me = virtual_of(position);
+    Region region{0, pixels};
+    if (active) {
+        int stride = 1;
+        for (size_t round = 0; round < rounds.size(); ++round) {
+            int f = rounds[round];
+            int digit = (me / stride) % f;
+            std::vector<std::vector<uint8_t>> outgoing(f);
+            std::vector<MPI_Request> requests;
+            for (int j = 0; j < f; ++j) {
+                if (j == digit) continue;
+                int peer = order[first_position_of(me + (j - digit) * stride)];
+                Region part = part_of(region, f, j);
+                encode_pixels(records, part.lo, part.hi, options, outgoing[j], local);
+                requests.emplace_back();
+                MPI_Isend(outgoing[j].data(), int(outgoing[j].size()), MPI_BYTE, peer, tag + 1 + int(round), comm,
+                          &requests.back());
+            }
+            Region keep = part_of(region, f, digit);
+            // Blend front to back: the parts of group members 0 .. f-1 in visibility order.
+            PixelRecords accumulated = records.empty_like();
+            for (int j = 0; j < f; ++j) {
+                if (j == digit) {
+                    accumulated.blend_behind(records, keep.lo, keep.hi);
+                    continue;
+                }
+                int peer = order[first_position_of(me + (j - digit) * stride)];
+                std::vector<uint8_t> message;
+                receive_message(comm, peer, tag + 1 + int(round), message);
+                PixelRecords piece = records.empty_like();
+                decode_pixels(message, piece, keep.lo, keep.hi);
+                accumulated.blend_behind(piece, keep.lo, keep.hi);
+            }
+            records.copy_from(accumulated, keep.lo, keep.hi);
+            MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+            region = keep;
+            stride *= f;
+        }
+    }
+    local.exchange_ms = ms_since(t0);
+
+    // Gather the regions (dense float32 records) on the display rank, or everywhere.
+    auto t1 = Clock::now();
+    const int r = records.floats_per_pixel;
+    std::vector<int> counts(size, 0), displacements(size, 0);
+    for (int v = 0; v < virtual_count; ++v) {
+        Region g = final_region(pixels, rounds, v);
+        int owner = order[first_position_of(v)];
+        counts[owner] = int((g.hi - g.lo) * r);
+        displacements[owner] = int(g.lo * r);
+    }
+    const float* send = records.data.data() + region.lo * r;
+    int send_count = active ? int((region.hi - region.lo) * r) : 0;
+    LocalImage result;
+    bool receives = options.to_all || rank == options.display_rank;
+    PixelRecords final_records = records.empty_like();
+    if (options.to_all) {
+        MPI_Allgatherv(send, send_count, MPI_FLOAT, final_records.data.data(), counts.data(), displacements.data(),
+                       MPI_FLOAT, comm);
+        local.bytes_sent += (long long)send_count * 4 * (size - 1);
+    } else {
+        MPI_Gatherv(send, send_count, MPI_FLOAT, final_records.data.data(), counts.data(), displacements.data(),
+                    MPI_FLOAT, options.display_rank, comm);
+        if (rank != options.display_rank) local.bytes_sent += (long long)send_count * 4;
+    }
+    local.bytes_dense += (long long)send_count * 4 * (options.to_all ? size - 1 : (rank != options.display_rank));
+    if (receives) result = final_records.to_image(width, mine.height);
+    local.gather_ms = ms_since(t1);
+    if (stats) *stats = local;
+    return result;
+}
+
+}  // namespace iris

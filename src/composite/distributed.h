@@ -1,0 +1,25 @@
+// One frame of a decomposed volume over MPI: every rank renders its own brick, "range": "auto"
+// becomes the range over all ranks, and the images are composited in visibility order.
+#pragma once
+
+#include <mpi.h>
+
+#include "composite/compositor.h"
+#include "composite/decomposition.h"
+#include "render/renderer.h"
+
+namespace iris {
+
+struct FrameStats {
+    RenderTimings render;       // this rank's
+    double render_max_ms = 0;   // the slowest rank's ray casting
+    CompositeStats composite;
+};
+
+// Collective over `comm`, whose size must equal the decomposition's brick count; rank r renders
+// brick r (its renderer's domain). Returns the composite on the display rank (or all).
+LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Decomposition decomposition,
+                              const Scene& scene, RenderOptions options, const CompositeOptions& composite_options,
+                              FrameStats* stats = nullptr);
+
+}  // namespace iris

@@ -1,0 +1,251 @@
+#include "composite/pixels.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "core/error.h"
+
+namespace iris {
+
+PixelRecords::PixelRecords(const LocalImage& image)
+    : mode(image.mode), depth_source(image.depth_source), width(image.width), height(image.height) {
+    long long n = pixels();
+    if (mode == Mode::alpha) {
+        floats_per_pixel = colour_channels = 4;
+    } else if (mode == Mode::iso) {
+        floats_per_pixel = 5;
+        colour_channels = 4;
+    } else {
+        floats_per_pixel = 3;
+        colour_channels = 0;
+    }
+    data.resize(size_t(n) * floats_per_pixel);
+    for (long long i = 0; i < n; ++i) {
+        float* d = &data[size_t(i) * floats_per_pixel];
+        if (mode == Mode::mip) {
+            d[0] = image.maximum[2 * i];
+            d[1] = image.maximum[2 * i + 1];
+            d[2] = image.depth[i];
+            continue;
+        }
+        d[0] = image.rgba[i].x;
+        d[1] = image.rgba[i].y;
+        d[2] = image.rgba[i].z;
+        d[3] = image.rgba[i].w;
+        if (mode == Mode::iso) d[4] = image.depth[i];
+    }
+}
+
+PixelRecords PixelRecords::empty_like() const {
+    PixelRecords e = *this;
+    long long n = pixels();
+    for (long long i = 0; i < n; ++i) {
+        float* d = &e.data[size_t(i) * floats_per_pixel];
+        if (mode == Mode::mip) {
+            d[0] = d[1] = -1.0f;
+            d[2] = INFINITY;
+        } else {
+            d[0] = d[1] = d[2] = d[3] = 0.0f;
+            if (mode == Mode::iso) d[4] = INFINITY;
+        }
+    }
+    return e;
+}
+
+bool PixelRecords::active(long long i) const {
+    const float* d = &data[size_t(i) * floats_per_pixel];
+    if (mode == Mode::mip) return d[0] >= 0 || d[1] >= 0;
+    if (mode == Mode::iso) return std::isfinite(d[4]);
+    return d[3] != 0 || d[0] != 0 || d[1] != 0 || d[2] != 0;
+}
+
+void PixelRecords::blend_behind(const PixelRecords& back, long long lo, long long hi) {
+    const int r = floats_per_pixel;
+    for (long long i = lo; i < hi; ++i) {
+        float* f = &data[size_t(i) * r];
+        const float* b = &back.data[size_t(i) * r];
+        if (mode == Mode::alpha) {
+            float t = 1.0f - f[3];
+            for (int c = 0; c < 4; ++c) f[c] += b[c] * t;
+        } else if (mode == Mode::iso) {
+            if (b[4] < f[4])
+                for (int c = 0; c < 5; ++c) f[c] = b[c];
+        } else {
+            for (int s = 0; s < 2; ++s)
+                if (b[s] > f[s]) {
+                    f[s] = b[s];
+                    if (s == depth_source) f[2] = b[2];
+                }
+        }
+    }
+}
+
+void PixelRecords::copy_from(const PixelRecords& other, long long lo, long long hi) {
+    std::memcpy(&data[size_t(lo) * floats_per_pixel], &other.data[size_t(lo) * floats_per_pixel],
+                size_t(hi - lo) * floats_per_pixel * sizeof(float));
+}
+
+LocalImage PixelRecords::to_image(int w, int h) const {
+    LocalImage image;
+    image.width = w;
+    image.height = h;
+    image.mode = mode;
+    image.depth_source = depth_source;
+    long long n = (long long)w * h;
+    image.rgba.assign(n, Vec4{0, 0, 0, 0});
+    image.depth.assign(n, INFINITY);
+    if (mode == Mode::mip) image.maximum.resize(2 * n);
+    for (long long i = 0; i < n; ++i) {
+        const float* d = &data[size_t(i) * floats_per_pixel];
+        if (mode == Mode::mip) {
+            image.maximum[2 * i] = d[0];
+            image.maximum[2 * i + 1] = d[1];
+            image.depth[i] = d[2];
+        } else {
+            image.rgba[i] = {d[0], d[1], d[2], d[3]};
+            if (mode == Mode::iso) image.depth[i] = d[4];
+        }
+    }
+    return image;
+}
+
+// IEEE 754 binary16, round to nearest even; values here are colours in [0, 1].
+uint16_t float_to_half(float value) {
+    uint32_t bits;
+    std::memcpy(&bits, &value, 4);
+    uint32_t sign = (bits >> 16) & 0x8000u;
+    int exponent = int((bits >> 23) & 0xff) - 127 + 15;
+    uint32_t mantissa = bits & 0x7fffffu;
+    if (((bits >> 23) & 0xff) == 0xff) return uint16_t(sign | 0x7c00u | (mantissa ? 0x200u : 0));
+    if (exponent >= 31) return uint16_t(sign | 0x7c00u);
+    if (exponent <= 0) {
+        if (exponent < -10) return uint16_t(sign);
+        mantissa |= 0x800000u;
+        int shift = 14 - exponent;
+        uint32_t half = mantissa >> shift, rest = mantissa & ((1u << shift) - 1), midway = 1u << (shift - 1);
+        if (rest > midway || (rest == midway && (half & 1))) ++half;
+        return uint16_t(sign | half);
+    }
+    uint32_t half = sign | (uint32_t(exponent) << 10) | (mantissa >> 13), rest = mantissa & 0x1fffu;
+    if (rest > 0x1000u || (rest == 0x1000u && (half & 1))) ++half;
+    return uint16_t(half);
+}
+
+float half_to_float(uint16_t h) {
+    uint32_t sign = uint32_t(h & 0x8000u) << 16, exponent = (h >> 10) & 0x1f, mantissa = h & 0x3ffu, bits;
+    if (exponent == 0) {
+        if (mantissa == 0) {
+            bits = sign;
+        } else {
+            int e = -1;
+            do {
+                ++e;
+                mantissa <<= 1;
+            } while (!(mantissa & 0x400u));
+            bits = sign | uint32_t(127 - 15 - e) << 23 | (mantissa & 0x3ffu) << 13;
+        }
+    } else if (exponent == 31) {
+        bits = sign | 0x7f800000u | mantissa << 13;
+    } else {
+        bits = sign | (exponent + 127 - 15) << 23 | mantissa << 13;
+    }
+    float f;
+    std::memcpy(&f, &bits, 4);
+    return f;
+}
+
+namespace {
+
+struct Header {
+    int64_t lo, hi;
+    int32_t runs;
+    uint8_t half, reserved[3];
+};
+
+template <typename T>
+void put(std::vector<uint8_t>& out, const T& value) {
+    size_t at = out.size();
+    out.resize(at + sizeof(T));
+    std::memcpy(out.data() + at, &value, sizeof(T));
+}
+
+template <typename T>
+T take(const std::vector<uint8_t>& in, size_t& at) {
+    if (at + sizeof(T) > in.size()) throw Error("compositor: truncated pixel message");
+    T value;
+    std::memcpy(&value, in.data() + at, sizeof(T));
+    at += sizeof(T);
+    return value;
+}
+
+}  // namespace
+
+void encode_pixels(const PixelRecords& records, long long lo, long long hi, const CompositeOptions& options,
+                   std::vector<uint8_t>& out, CompositeStats& stats) {
+    out.clear();
+    std::vector<std::pair<int32_t, int32_t>> runs;  // (offset from lo, length)
+    if (options.sparse) {
+        for (long long i = lo; i < hi;) {
+            while (i < hi && !records.active(i)) ++i;
+            long long start = i;
+            while (i < hi && records.active(i)) ++i;
+            if (i > start) runs.emplace_back(int32_t(start - lo), int32_t(i - start));
+        }
+    } else if (hi > lo) {
+        runs.emplace_back(0, int32_t(hi - lo));
+    }
+    bool half = options.format == PixelFormat::float16 && records.colour_channels > 0;
+    long long active = 0;
+    for (auto& run : runs) active += run.second;
+    out.reserve(sizeof(Header) + runs.size() * 8 + size_t(active) * records.floats_per_pixel * 4);
+    put(out, Header{lo, hi, int32_t(runs.size()), uint8_t(half), {0, 0, 0}});
+    for (auto& run : runs) {
+        put(out, run.first);
+        put(out, run.second);
+    }
+    const int r = records.floats_per_pixel;
+    for (auto& run : runs)
+        for (long long i = lo + run.first; i < lo + run.first + run.second; ++i) {
+            const float* d = &records.data[size_t(i) * r];
+            for (int c = 0; c < r; ++c) {
+                if (half && c < records.colour_channels) put(out, float_to_half(d[c]));
+                else put(out, d[c]);
+            }
+        }
+    stats.bytes_sent += (long long)out.size();
+    stats.bytes_dense += (hi - lo) * r * 4;
+}
+
+void decode_pixels(const std::vector<uint8_t>& message, PixelRecords& records, long long lo, long long hi) {
+    size_t at = 0;
+    Header h = take<Header>(message, at);
+    if (h.lo != lo || h.hi != hi || h.runs < 0 || h.runs > hi - lo)
+        throw Error("compositor: a pixel message for another region");
+    std::vector<std::pair<int32_t, int32_t>> runs(h.runs);
+    for (auto& run : runs) {
+        run.first = take<int32_t>(message, at);
+        run.second = take<int32_t>(message, at);
+        if (run.first < 0 || run.second < 0 || lo + run.first + run.second > hi)
+            throw Error("compositor: a pixel run outside its region");
+    }
+    const int r = records.floats_per_pixel;
+    for (auto& run : runs)
+        for (long long i = lo + run.first; i < lo + run.first + run.second; ++i) {
+            float* d = &records.data[size_t(i) * r];
+            for (int c = 0; c < r; ++c)
+                d[c] = (h.half && c < records.colour_channels) ? half_to_float(take<uint16_t>(message, at))
+                                                                : take<float>(message, at);
+        }
+    if (at != message.size()) throw Error("compositor: trailing bytes in a pixel message");
+}
+
+void receive_message(MPI_Comm comm, int source, int tag, std::vector<uint8_t>& message) {
+    MPI_Status status;
+    MPI_Probe(source, tag, comm, &status);
+    int count = 0;
+    MPI_Get_count(&status, MPI_BYTE, &count);
+    message.resize(size_t(count));
+    MPI_Recv(message.data(), count, MPI_BYTE, source, tag, comm, MPI_STATUS_IGNORE);
+}
+
+}  // namespace iris

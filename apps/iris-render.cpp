@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include <mpi.h>
+
+#include "composite/distributed.h"
 #include "composite/serial.h"
 #include "core/error.h"
 #include "core/scene.h"
@@ -21,10 +24,13 @@ namespace {
 const char* kUsage = R"(usage: iris-render (--volume NAME=FILE.raw ... --dims NX NY NZ | --example wake|blobs [--dims NX NY NZ])
                    --scene SCENE.json --out IMAGE.pfm|IMAGE.png
                    [--spacing DX DY DZ] [--origin X Y Z] [--decomposition PX PY PZ]
-                   [--backend cpu|cuda] [--preview FACTOR] [--timings]
+                   [--compositor direct-send|binary-swap|radix-k|auto] [--radix-k K]
+                   [--pixel-format float32|float16] [--backend cpu|cuda] [--preview FACTOR] [--timings]
 Renders a volume offline. Raw files are float32 little-endian, x fastest: NX*NY*NZ scalars or
-3-vectors (told apart by size). Scene sources name the volumes. Without mpirun, a decomposition
-renders the bricks one after another, each from its own part of the files, and blends them.
+3-vectors (told apart by size). Scene sources name the volumes. Under mpirun -np P with
+PX*PY*PZ = P every rank reads only its brick and guards, renders it, and the composite lands on
+rank 0 (radix-k's k: --radix-k, default 4). Without mpirun, a decomposition renders the bricks one
+after another, each from its own part of the files, and blends them.
 --example makes a built-in volume (wake: fields E, J, density; blobs: density).
 --backend defaults to cuda when a GPU is present. --preview F renders at 1/F resolution and F x step.
 --timings prints one JSON line of phase times (milliseconds).)";
@@ -40,6 +46,10 @@ struct Options {
     std::string backend;
     int preview = 1;
     bool timings = false;
+    bool help = false;
+    Strategy compositor = Strategy::automatic;
+    int radix = 4;
+    PixelFormat pixel_format = PixelFormat::float32;
 };
 
 float parse_number(const std::string& flag, const char* text) {
@@ -65,8 +75,8 @@ Options parse_options(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         std::string flag = argv[i];
         if (flag == "--help" || flag == "-h") {
-            std::cout << kUsage << "\n";
-            std::exit(0);
+            o.help = true;
+            return o;
         } else if (flag == "--volume") {
             need(i, 1, flag);
             std::string v = argv[++i];
@@ -110,6 +120,18 @@ Options parse_options(int argc, char** argv) {
         } else if (flag == "--preview") {
             need(i, 1, flag);
             o.preview = parse_integer(flag, argv[++i], 1);
+        } else if (flag == "--compositor") {
+            need(i, 1, flag);
+            o.compositor = parse_strategy(argv[++i]);
+        } else if (flag == "--radix-k") {
+            need(i, 1, flag);
+            o.radix = parse_integer(flag, argv[++i], 2);
+        } else if (flag == "--pixel-format") {
+            need(i, 1, flag);
+            std::string f = argv[++i];
+            if (f == "float32") o.pixel_format = PixelFormat::float32;
+            else if (f == "float16") o.pixel_format = PixelFormat::float16;
+            else throw Error("--pixel-format: '" + f + "' (expected float32 or float16)");
         } else if (flag == "--timings") {
             o.timings = true;
         } else {
@@ -139,49 +161,80 @@ std::string read_text(const std::string& path) {
     return text.str();
 }
 
+// Thrown on ranks that stop because another rank failed and has said why.
+struct StoppedElsewhere {};
+
+// A collective point: if any rank failed, the lowest failing rank prints its message and all stop.
+void agree(MPI_Comm comm, const std::string& error) {
+    int rank = 0, size = 1;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
+    int first = error.empty() ? size : rank;
+    MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, comm);
+    if (first == size) return;
+    if (first == rank) throw Error(error);
+    throw StoppedElsewhere{};
+}
+
+template <typename Step>
+void collectively(MPI_Comm comm, Step step) {
+    std::string error;
+    try {
+        step();
+    } catch (const std::exception& e) {
+        error = e.what();
+        if (error.empty()) error = "unknown error";
+    }
+    agree(comm, error);
+}
+
 int run(int argc, char** argv) {
     using Clock = std::chrono::steady_clock;
     auto t_start = Clock::now();
-    Options o = parse_options(argc, argv);
+    MPI_Comm comm = MPI_COMM_WORLD;
+    int rank = 0, size = 1;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
+    Options o;
     Scene scene;
-    try {
-        scene = parse_scene(read_text(o.scene_path));
-    } catch (const Error& e) {
-        throw Error(o.scene_path + ": " + e.what());
-    }
-    Backend backend = o.backend.empty() ? (cuda_available() ? Backend::cuda : Backend::cpu) : parse_backend(o.backend);
+    Backend backend = Backend::cpu;
+    // Every rank parses the same arguments; only rank 0 speaks for them.
+    collectively(comm, [&] {
+        o = parse_options(argc, argv);
+        if (o.help) return;
+        try {
+            scene = parse_scene(read_text(o.scene_path));
+        } catch (const Error& e) {
+            throw Error(o.scene_path + ": " + e.what());
+        }
+        backend = o.backend.empty() ? (cuda_available() ? Backend::cuda : Backend::cpu) : parse_backend(o.backend);
+        if (size > 1 && o.decomposition.x * o.decomposition.y * o.decomposition.z != size)
+            throw Error("--decomposition " + std::to_string(o.decomposition.x) + " " + std::to_string(o.decomposition.y) +
+                        " " + std::to_string(o.decomposition.z) + " has " +
+                        std::to_string(o.decomposition.x * o.decomposition.y * o.decomposition.z) + " bricks, but " +
+                        std::to_string(size) + " ranks run");
+        // Every file's size once up front, so a bad file is named before any work.
+        for (auto& [name, path] : o.volumes) read_raw_region(path, o.dims, {0, 0, 0}, {1, 1, 1});
+    });
 
+    if (o.help) {
+        if (rank == 0) std::cout << kUsage << "\n";
+        return 0;
+    }
     Grid grid{o.dims, o.spacing, o.origin};
     if (!scene.camera_set) {
         scene.camera = default_camera(grid, scene.width, scene.height, scene.camera.fov_y_deg);
         scene.camera_set = true;
     }
-    // Check every file's size once up front, so a bad file is named before any work.
-    std::vector<int> components;
-    for (auto& [name, path] : o.volumes) {
-        components.push_back(read_raw_region(path, o.dims, {0, 0, 0}, {1, 1, 1}).components);
-    }
-    std::vector<std::vector<float>> examples;
-    if (!o.example.empty())
-        for (const std::string& name : example_fields(o.example)) examples.push_back(make_example(o.example, name, o.dims));
     BrickLoader load = [&](Int3 lo, Int3 extent) {
         std::vector<BrickField> fields;
-        if (!o.example.empty()) {
-            for (size_t e = 0; e < examples.size(); ++e) {
-                const std::string name = example_fields(o.example)[e];
-                const std::vector<float>& whole = examples[e];
-                int c = example_components(o.example, name);
-                BrickField f{name, c, {}};
-                f.values.resize(size_t(extent.x) * extent.y * extent.z * c);
-                for (int k = 0; k < extent.z; ++k)
-                    for (int j = 0; j < extent.y; ++j)
-                        for (int i = 0; i < extent.x * c; ++i)
-                            f.values[i + size_t(extent.x) * c * (j + size_t(extent.y) * k)] =
-                                whole[size_t(lo.x) * c + i +
-                                      size_t(o.dims.x) * c * ((lo.y + j) + size_t(o.dims.y) * (lo.z + k))];
+        if (!o.example.empty())
+            for (const std::string& name : example_fields(o.example)) {
+                BrickField f{name, example_components(o.example, name), {}};
+                f.values.resize(size_t(extent.x) * extent.y * extent.z * f.components);
+                fill_example(Backend::cpu, o.example, name, o.dims, lo, extent, f.values.data());
                 fields.push_back(std::move(f));
             }
-        }
         for (auto& [name, path] : o.volumes) {
             RawVolume v = read_raw_region(path, o.dims, lo, extent);
             fields.push_back({name, v.components, std::move(v.values)});
@@ -190,8 +243,52 @@ int run(int argc, char** argv) {
     };
     RenderOptions options;
     options.preview_factor = o.preview;
-    SerialTimings timings;
-    LocalImage image = render_serial(backend, grid, Decomposition{o.decomposition}, load, scene, options, &timings);
+    CompositeOptions composite_options;
+    composite_options.strategy = o.compositor;
+    composite_options.radix = o.radix;
+    composite_options.format = o.pixel_format;
+
+    LocalImage image;
+    double load_ms = 0, composite_ms = 0;
+    RenderTimings render;
+    CompositeStats composite_stats;
+    if (size == 1) {
+        SerialTimings timings;
+        image = render_serial(backend, grid, Decomposition{o.decomposition}, load, scene, options, &timings);
+        load_ms = timings.load_ms;
+        render = timings.render;
+        composite_ms = timings.composite_ms;
+    } else {
+        // This rank's brick and its guards only.
+        Decomposition decomposition{o.decomposition};
+        Renderer renderer(backend);
+        std::vector<Buffer<float>> memory;
+        collectively(comm, [&] {
+            auto t = Clock::now();
+            Brick brick = brick_of(grid, decomposition, rank);
+            renderer.set_domain(grid, brick);
+            Int3 lo, extent;
+            guarded_region(grid, brick, required_guard(scene, options), lo, extent);
+            for (BrickField& field : load(lo, extent)) {
+                memory.emplace_back(backend, std::max<size_t>(field.values.size(), 1));
+                memory.back().upload(field.values.data(), field.values.size());
+                renderer.set_field(field.name, brick_field_view(memory.back().data(), field.components, lo, extent));
+            }
+            load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+        });
+        FrameStats frame;
+        collectively(comm, [&] {
+            image = render_distributed(comm, renderer, grid, decomposition, scene, options, composite_options, &frame);
+        });
+        render = frame.render;
+        render.raycast_ms = frame.render_max_ms;
+        composite_stats = frame.composite;
+        composite_ms = composite_stats.exchange_ms + composite_stats.gather_ms;
+        long long bytes = composite_stats.bytes_sent;
+        MPI_Allreduce(MPI_IN_PLACE, &bytes, 1, MPI_LONG_LONG, MPI_SUM, comm);
+        composite_stats.bytes_sent = bytes;
+    }
+    if (rank != 0) return 0;
     RgbImage frame = finish_image(image, scene);
     auto t_write = Clock::now();
     if (o.out_path.size() >= 4 && o.out_path.substr(o.out_path.size() - 4) == ".pfm")
@@ -201,13 +298,14 @@ int run(int argc, char** argv) {
     auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     if (o.timings) {
         std::printf(
-            "{\"backend\":\"%s\",\"device\":\"%s\",\"width\":%d,\"height\":%d,\"bricks\":%d,\"load_ms\":%.3f,"
-            "\"prepare_ms\":%.3f,\"tables_ms\":%.3f,\"raycast_ms\":%.3f,\"readback_ms\":%.3f,\"composite_ms\":%.3f,"
-            "\"write_ms\":%.3f,\"total_ms\":%.3f}\n",
-            backend_name(backend), device_name(backend).c_str(), image.width, image.height,
-            o.decomposition.x * o.decomposition.y * o.decomposition.z, timings.load_ms, timings.render.prepare_ms,
-            timings.render.tables_ms, timings.render.raycast_ms, timings.render.readback_ms, timings.composite_ms,
-            ms(t_write, Clock::now()), ms(t_start, Clock::now()));
+            "{\"backend\":\"%s\",\"device\":\"%s\",\"ranks\":%d,\"width\":%d,\"height\":%d,\"bricks\":%d,"
+            "\"compositor\":\"%s\",\"load_ms\":%.3f,\"prepare_ms\":%.3f,\"tables_ms\":%.3f,\"raycast_ms\":%.3f,"
+            "\"readback_ms\":%.3f,\"composite_ms\":%.3f,\"composite_bytes\":%lld,\"write_ms\":%.3f,\"total_ms\":%.3f}\n",
+            backend_name(backend), device_name(backend).c_str(), size, image.width, image.height,
+            o.decomposition.x * o.decomposition.y * o.decomposition.z,
+            size > 1 ? strategy_name(composite_stats.strategy) : "serial", load_ms, render.prepare_ms, render.tables_ms,
+            render.raycast_ms, render.readback_ms, composite_ms, composite_stats.bytes_sent, ms(t_write, Clock::now()),
+            ms(t_start, Clock::now()));
     }
     return 0;
 }
@@ -215,10 +313,16 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    MPI_Init(&argc, &argv);
+    int code = 0;
     try {
-        return run(argc, argv);
+        code = run(argc, argv);
+    } catch (const StoppedElsewhere&) {
+        code = 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "iris-render: %s\n", e.what());
-        return 2;
+        code = 2;
     }
+    MPI_Finalize();
+    return code;
 }

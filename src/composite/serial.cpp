@@ -14,6 +14,18 @@ void guarded_region(Grid grid, Brick brick, int guard, Int3& data_lo, Int3& exte
     }
 }
 
+FieldView brick_field_view(const float* data, int components, Int3 data_lo, Int3 extent) {
+    FieldView view = scalar_view(data, data_lo, extent);
+    if (components == 3) {
+        view.components = 3;
+        view.component_stride = 1;
+        view.stride_x = 3;
+        view.stride_y = 3LL * extent.x;
+        view.stride_z = 3LL * extent.x * extent.y;
+    }
+    return view;
+}
+
 LocalImage render_serial(Backend backend, Grid grid, Decomposition decomposition, const BrickLoader& load, const Scene& scene, RenderOptions options,
                          SerialTimings* timings) {
     using Clock = std::chrono::steady_clock;
@@ -38,15 +50,7 @@ LocalImage render_serial(Backend backend, Grid grid, Decomposition decomposition
         for (BrickField& field : load(lo, extent)) {
             part.memory.emplace_back(backend, field.values.size());
             part.memory.back().upload(field.values.data(), field.values.size());
-            FieldView view = scalar_view(part.memory.back().data(), lo, extent);
-            if (field.components == 3) {
-                view.components = 3;
-                view.component_stride = 1;
-                view.stride_x = 3;
-                view.stride_y = 3LL * extent.x;
-                view.stride_z = 3LL * extent.x * extent.y;
-            }
-            part.renderer->set_field(field.name, view);
+            part.renderer->set_field(field.name, brick_field_view(part.memory.back().data(), field.components, lo, extent));
         }
         local_timings.load_ms += ms(start);
     }

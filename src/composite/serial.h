@@ -18,6 +18,9 @@ struct BrickField {
     std::vector<float> values;  // the stored cells [data_lo, data_lo + extent), x fastest
 };
 
+// The view of a loaded brick field: scalars, or 3-vectors interleaved per cell.
+FieldView brick_field_view(const float* data, int components, Int3 data_lo, Int3 extent);
+
 // Loads every field of the cells [data_lo, data_lo + extent).
 using BrickLoader = std::function<std::vector<BrickField>(Int3 data_lo, Int3 extent)>;
 

@@ -4,6 +4,9 @@
 #include <cstring>
 #include <string>
 
+#include <mpi.h>
+
+#include "bench/composite_benchmark.h"
 #include "bench/render_benchmark.h"
 #include "core/error.h"
 
@@ -13,6 +16,7 @@ namespace {
 
 const char* kUsage = R"(usage: iris-bench render [--set 7.1|7.2|target|all|smoke] [--repeat N]
                          [--backend cpu|cuda] [--sampling auto|direct|derived|texture] [--options-too]
+       mpirun -np P iris-bench composite [--repeat N] [--dense] [--float16]
 Times the ray caster on built-in laser-wakefield-like data made on the device, in the thesis's
 chapter 7 view (an oblique bird's-eye view filling the screen, Red-Green, default opacity):
   7.1     image sizes 512x512 .. 3840x2160 on a 64x128x128 brick, J (nearest) and E (trilinear)
@@ -20,7 +24,9 @@ chapter 7 view (an oblique bird's-eye view filling the screen, Red-Green, defaul
   target  1920x1080 of a 256x1024x256 grid with two trilinear sources; with --options-too also
           its preview frames (factor 2, 4) and a sparse transfer function with and without
           empty-space skipping
-Prints median, min and max ms per frame over N frames (default 20) after 3 warm-up frames.)";
+Prints median, min and max ms per frame over N frames (default 20) after 3 warm-up frames.
+composite times direct-send, binary-swap and radix-k (k=4) on 1024x1024, 1600x1200, 1920x1080 and
+4096x4096 RGBA float images (sparse brick rectangles unless --dense) and the bytes each rank sends.)";
 
 int run(int argc, char** argv) {
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
@@ -28,7 +34,9 @@ int run(int argc, char** argv) {
         return argc < 2 ? 2 : 0;
     }
     std::string command = argv[1];
-    if (command != "render") throw Error("unknown benchmark '" + command + "' (expected render)");
+    if (command != "render" && command != "composite")
+        throw Error("unknown benchmark '" + command + "' (expected render or composite)");
+    bool dense = false, half = false;
     std::string set = "all", sampling = "auto", backend_text;
     int repeat = 20;
     bool options_too = false;
@@ -42,6 +50,8 @@ int run(int argc, char** argv) {
         else if (flag == "--sampling") sampling = value();
         else if (flag == "--backend") backend_text = value();
         else if (flag == "--options-too") options_too = true;
+        else if (flag == "--dense") dense = true;
+        else if (flag == "--float16") half = true;
         else if (flag == "--repeat") {
             std::string v = value();
             char* end = nullptr;
@@ -55,6 +65,7 @@ int run(int argc, char** argv) {
             throw Error("unknown option '" + flag + "' (see --help)");
         }
     }
+    if (command == "composite") return composite_benchmark(repeat, dense, half);
     Backend backend = backend_text.empty() ? (cuda_available() ? Backend::cuda : Backend::cpu) : parse_backend(backend_text);
     return render_benchmark(backend, set, repeat, sampling, options_too);
 }
@@ -62,10 +73,14 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    MPI_Init(&argc, &argv);
+    int code = 0;
     try {
-        return run(argc, argv);
+        code = run(argc, argv);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "iris-bench: %s\n", e.what());
-        return 2;
+        code = 2;
     }
+    MPI_Finalize();
+    return code;
 }

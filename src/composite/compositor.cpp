@@ -133,7 +133,8 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
 
     int me = virtual_of(position);
     Region region{0, pixels};
-    if (active) {
+    if (active && !rounds.empty()) {
+        PixelRecords accumulated = records, incoming = records;  // scratch, reused every round
         int stride = 1;
         for (size_t round = 0; round < rounds.size(); ++round) {
             int f = rounds[round];
@@ -151,18 +152,18 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
             }
             Region keep = part_of(region, f, digit);
             // Blend front to back: the parts of group members 0 .. f-1 in visibility order.
-            PixelRecords accumulated = records.empty_like();
+            accumulated.fill_empty(keep.lo, keep.hi);
+            std::vector<uint8_t> message;
             for (int j = 0; j < f; ++j) {
                 if (j == digit) {
                     accumulated.blend_behind(records, keep.lo, keep.hi);
                     continue;
                 }
                 int peer = order[first_position_of(me + (j - digit) * stride)];
-                std::vector<uint8_t> message;
                 receive_message(comm, peer, tag + 1 + int(round), message);
-                PixelRecords piece = records.empty_like();
-                decode_pixels(message, piece, keep.lo, keep.hi);
-                accumulated.blend_behind(piece, keep.lo, keep.hi);
+                incoming.fill_empty(keep.lo, keep.hi);
+                decode_pixels(message, incoming, keep.lo, keep.hi);
+                accumulated.blend_behind(incoming, keep.lo, keep.hi);
             }
             records.copy_from(accumulated, keep.lo, keep.hi);
             MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
@@ -186,7 +187,8 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
     int send_count = active ? int((region.hi - region.lo) * r) : 0;
     LocalImage result;
     bool receives = options.to_all || rank == options.display_rank;
-    PixelRecords final_records = records.empty_like();
+    PixelRecords final_records;
+    if (receives) final_records = records.empty_like();
     if (options.to_all) {
         MPI_Allgatherv(send, send_count, MPI_FLOAT, final_records.data.data(), counts.data(), displacements.data(),
                        MPI_FLOAT, comm);

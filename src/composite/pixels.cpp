@@ -38,9 +38,13 @@ PixelRecords::PixelRecords(const LocalImage& image)
 
 PixelRecords PixelRecords::empty_like() const {
     PixelRecords e = *this;
-    long long n = pixels();
-    for (long long i = 0; i < n; ++i) {
-        float* d = &e.data[size_t(i) * floats_per_pixel];
+    e.fill_empty(0, pixels());
+    return e;
+}
+
+void PixelRecords::fill_empty(long long lo, long long hi) {
+    for (long long i = lo; i < hi; ++i) {
+        float* d = &data[size_t(i) * floats_per_pixel];
         if (mode == Mode::mip) {
             d[0] = d[1] = -1.0f;
             d[2] = INFINITY;
@@ -49,7 +53,6 @@ PixelRecords PixelRecords::empty_like() const {
             if (mode == Mode::iso) d[4] = INFINITY;
         }
     }
-    return e;
 }
 
 bool PixelRecords::active(long long i) const {
@@ -204,14 +207,29 @@ void encode_pixels(const PixelRecords& records, long long lo, long long hi, cons
         put(out, run.second);
     }
     const int r = records.floats_per_pixel;
-    for (auto& run : runs)
-        for (long long i = lo + run.first; i < lo + run.first + run.second; ++i) {
-            const float* d = &records.data[size_t(i) * r];
-            for (int c = 0; c < r; ++c) {
-                if (half && c < records.colour_channels) put(out, float_to_half(d[c]));
-                else put(out, d[c]);
-            }
+    size_t at = out.size();
+    out.resize(at + size_t(active) * r * (half ? 2 : 4) + (half ? size_t(active) * (r - records.colour_channels) * 2 : 0));
+    uint8_t* write = out.data() + at;
+    for (auto& run : runs) {
+        const float* d = &records.data[size_t(lo + run.first) * r];
+        if (!half) {
+            std::memcpy(write, d, size_t(run.second) * r * 4);
+            write += size_t(run.second) * r * 4;
+            continue;
         }
+        for (long long i = 0; i < run.second; ++i, d += r)
+            for (int c = 0; c < r; ++c) {
+                if (c < records.colour_channels) {
+                    uint16_t h = float_to_half(d[c]);
+                    std::memcpy(write, &h, 2);
+                    write += 2;
+                } else {
+                    std::memcpy(write, &d[c], 4);
+                    write += 4;
+                }
+            }
+    }
+    out.resize(size_t(write - out.data()));
     stats.bytes_sent += (long long)out.size();
     stats.bytes_dense += (hi - lo) * r * 4;
 }
@@ -229,13 +247,19 @@ void decode_pixels(const std::vector<uint8_t>& message, PixelRecords& records, l
             throw Error("compositor: a pixel run outside its region");
     }
     const int r = records.floats_per_pixel;
-    for (auto& run : runs)
-        for (long long i = lo + run.first; i < lo + run.first + run.second; ++i) {
-            float* d = &records.data[size_t(i) * r];
-            for (int c = 0; c < r; ++c)
-                d[c] = (h.half && c < records.colour_channels) ? half_to_float(take<uint16_t>(message, at))
-                                                                : take<float>(message, at);
+    for (auto& run : runs) {
+        float* d = &records.data[size_t(lo + run.first) * r];
+        if (!h.half) {
+            size_t bytes = size_t(run.second) * r * 4;
+            if (at + bytes > message.size()) throw Error("compositor: truncated pixel message");
+            std::memcpy(d, message.data() + at, bytes);
+            at += bytes;
+            continue;
         }
+        for (long long i = 0; i < run.second; ++i, d += r)
+            for (int c = 0; c < r; ++c)
+                d[c] = c < records.colour_channels ? half_to_float(take<uint16_t>(message, at)) : take<float>(message, at);
+    }
     if (at != message.size()) throw Error("compositor: trailing bytes in a pixel message");
 }
 

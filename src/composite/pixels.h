@@ -26,6 +26,8 @@ struct PixelRecords {
     long long pixels() const { return (long long)width * height; }
     // Records of the same shape holding the empty pixel (transparent, no hit, no maximum).
     PixelRecords empty_like() const;
+    // Sets pixels [lo, hi) to the empty pixel.
+    void fill_empty(long long lo, long long hi);
     // This over `back` (alpha), the nearer hit (iso), the larger maxima (mip), over pixels [lo, hi).
     void blend_behind(const PixelRecords& back, long long lo, long long hi);
     void copy_from(const PixelRecords& other, long long lo, long long hi);

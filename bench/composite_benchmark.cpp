@@ -1,0 +1,96 @@
+// iris-bench composite (under mpirun): each strategy on RGBA float images of the thesis's sizes.
+// Every rank holds a sub-image as a brick of a regular decomposition would: premultiplied colour
+// over the screen rectangle its brick covers (about 1/P of the pixels plus overlap), transparent
+// elsewhere, so sparse messages matter as they do in a real frame; --dense fills every pixel.
+#include "bench/composite_benchmark.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "composite/compositor.h"
+#include "core/error.h"
+
+namespace iris {
+
+namespace {
+
+LocalImage sub_image(int width, int height, int rank, int size, bool dense) {
+    LocalImage image;
+    image.width = width;
+    image.height = height;
+    image.mode = Mode::alpha;
+    image.rgba.assign(size_t(width) * height, Vec4{0, 0, 0, 0});
+    image.depth.assign(size_t(width) * height, INFINITY);
+    // Bricks of a near-square 2D split of the screen, each widened by a tenth for perspective overlap.
+    int columns = int(std::ceil(std::sqrt(double(size)))), rows = (size + columns - 1) / columns;
+    int cx = rank % columns, cy = rank / columns;
+    int x0 = std::max(0, int((cx - 0.1) * width / columns)), x1 = std::min(width, int((cx + 1.1) * width / columns));
+    int y0 = std::max(0, int((cy - 0.1) * height / rows)), y1 = std::min(height, int((cy + 1.1) * height / rows));
+    std::mt19937 random(rank + 1);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            if (!dense && (x < x0 || x >= x1 || y < y0 || y >= y1)) continue;
+            float a = 0.2f + 0.6f * unit(random);
+            image.rgba[size_t(y) * width + x] = {a * unit(random), a * unit(random), a * unit(random), a};
+        }
+    return image;
+}
+
+}  // namespace
+
+int composite_benchmark(int repeats, bool dense, bool half) {
+    int rank = 0, size = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    std::vector<int> order(size);
+    for (int i = 0; i < size; ++i) order[i] = i;
+    const int sizes[][2] = {{1024, 1024}, {1600, 1200}, {1920, 1080}, {4096, 4096}};
+    const Strategy strategies[] = {Strategy::direct_send, Strategy::binary_swap, Strategy::radix_k};
+    if (rank == 0) {
+        std::printf("# iris-bench composite: %d ranks, %s images, %s colour, %d repeats (median, min, max of the slowest rank)\n",
+                    size, dense ? "dense" : "sparse (brick rectangles)", half ? "float16" : "float32", repeats);
+        std::printf("%-12s %-10s %9s %9s %9s %14s %14s %14s\n", "strategy", "image", "median_ms", "min_ms", "max_ms",
+                    "sent_B/rank", "dense_B/rank", "2(1-1/p)WH16");
+    }
+    for (auto& wh : sizes) {
+        LocalImage image = sub_image(wh[0], wh[1], rank, size, dense);
+        for (Strategy strategy : strategies) {
+            CompositeOptions options;
+            options.strategy = strategy;
+            options.radix = 4;
+            options.sparse = !dense;
+            options.format = half ? PixelFormat::float16 : PixelFormat::float32;
+            std::vector<double> times;
+            CompositeStats stats;
+            for (int i = 0; i < repeats + 2; ++i) {
+                MPI_Barrier(MPI_COMM_WORLD);
+                double t = MPI_Wtime();
+                composite(MPI_COMM_WORLD, image, order, options, &stats);
+                double ms = (MPI_Wtime() - t) * 1e3;
+                MPI_Allreduce(MPI_IN_PLACE, &ms, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+                if (i >= 2) times.push_back(ms);  // two warm-up frames
+            }
+            long long sent[2] = {stats.bytes_sent, stats.bytes_dense};
+            MPI_Allreduce(MPI_IN_PLACE, sent, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+            std::sort(times.begin(), times.end());
+            double theory = 2.0 * (1.0 - 1.0 / size) * wh[0] * wh[1] * 16;
+            if (rank == 0) {
+                char name[32];
+                std::snprintf(name, sizeof name, "%dx%d", wh[0], wh[1]);
+                std::printf("%-12s %-10s %9.2f %9.2f %9.2f %14.0f %14.0f %14.0f\n", strategy_name(strategy), name,
+                            times[times.size() / 2], times.front(), times.back(), double(sent[0]) / size,
+                            double(sent[1]) / size, theory);
+                std::fflush(stdout);
+            }
+        }
+    }
+    return 0;
+}
+
+}  // namespace iris

@@ -73,7 +73,9 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    MPI_Init(&argc, &argv);
+    // Only the compositing benchmark needs MPI; the render benchmark runs where no MPI runtime is.
+    bool mpi = argc > 1 && std::strcmp(argv[1], "composite") == 0;
+    if (mpi) MPI_Init(&argc, &argv);
     int code = 0;
     try {
         code = run(argc, argv);
@@ -81,6 +83,6 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "iris-bench: %s\n", e.what());
         code = 2;
     }
-    MPI_Finalize();
+    if (mpi) MPI_Finalize();
     return code;
 }

@@ -29,6 +29,7 @@ struct Workload {
     Sampling sampling = Sampling::automatic;
     bool skipping = true;
     int preview = 1;        // progressive refinement's preview factor
+    int blocks_per_sm = 0;  // the ray caster's register cap (RenderOptions::blocks_per_sm)
     bool sparse = false;    // opacity zero below 0.3 of the range: empty space to skip
 };
 
@@ -107,6 +108,7 @@ Result run(Backend backend, const Workload& w, int repeats) {
     scene.empty_space_skipping = w.skipping;
     RenderOptions options;
     options.preview_factor = w.preview;
+    options.blocks_per_sm = w.blocks_per_sm;
     for (int i = 0; i < 3; ++i) renderer.render(scene, options);  // warm-up: tables, textures, caches
     std::vector<double> ms;
     for (int i = 0; i < repeats; ++i) {
@@ -155,16 +157,22 @@ int render_benchmark(Backend backend, const std::string& which, int repeats, con
     if (all || which == "target") {
         add("target", {256, 1024, 256}, 1920, 1080, "E+E");
         if (compare_options) {
-            // Progressive refinement's preview frames, and empty-space skipping on data with empty space.
+            Workload target = list.back();
+            // Progressive refinement's preview frames, the register cap, and empty-space skipping on
+            // data with empty space.
             for (int f : {2, 4}) {
-                list.push_back(list.back());
+                list.push_back(target);
                 list.back().table = "preview/" + std::to_string(f);
                 list.back().preview = f;
             }
+            list.push_back(target);
+            list.back().table = "target/6bpsm";
+            list.back().blocks_per_sm = 6;
             for (bool skip : {true, false}) {
-                Workload sparse{skip ? "sparse" : "sparse-noskip", {256, 1024, 256}, 1920, 1080, "E+E", sampling, skip};
-                sparse.sparse = true;
-                list.push_back(sparse);
+                list.push_back(target);
+                list.back().table = skip ? "sparse" : "sparse-noskip";
+                list.back().sparse = true;
+                list.back().skipping = skip;
             }
         }
     }

@@ -164,11 +164,23 @@ IRIS_CPU_GPU inline Interval clipped_interval(const RenderParams& p, Vec3 e_orig
     return {t_near, t_far};
 }
 
+// Threads needed for an image: whole 8x8 tiles.
+IRIS_CPU_GPU inline long long raycast_threads(int width, int height) {
+    return (long long)((width + 7) / 8) * ((height + 7) / 8) * 64;
+}
+
 // `Sources` (1 or 2) is a template argument so that the per-source loops unroll and their small
 // arrays stay in registers on the GPU.
 template <typename Sampler, int Sources>
-IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&samplers)[Sources], long long pixel) {
-    int px = int(pixel % p.camera.width), py = int(pixel / p.camera.width);
+IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&samplers)[Sources], long long thread) {
+    // Threads walk the image in 8x8 tiles: a warp covers 8x4 neighbouring rays, which share texture
+    // cache lines far more than a run of 32 pixels along a row.
+    int tiles_x = (p.camera.width + 7) / 8;
+    long long tile = thread / 64;
+    int within = int(thread % 64);
+    int px = int(tile % tiles_x) * 8 + within % 8, py = int(tile / tiles_x) * 8 + within / 8;
+    if (px >= p.camera.width || py >= p.camera.height) return;
+    long long pixel = (long long)py * p.camera.width + px;
     Vec4 out{0, 0, 0, 0};
     float out_depth = INFINITY;
     float best[2] = {-1.0f, -1.0f};
@@ -212,6 +224,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
         }
         return true;
     };
+    long long full_block = -1;
     // The block holding point e when it is flagged empty (or, for mip, cannot raise a maximum): the
     // t at which the ray leaves it; otherwise -1.
     auto empty_block_exit = [&](Vec3 e) -> float {
@@ -220,6 +233,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
         for (int a = 0; a < 3; ++a)
             if (local[a] < 0 || b[a] >= p.block_count[a]) return -1.0f;
         long long index = b.x + (long long)p.block_count.x * (b.y + (long long)p.block_count.y * b.z);
+        if (index == full_block) return -1.0f;  // still in the block last found not empty
         if (p.mode == Mode::mip) {
             IRIS_UNROLL for (int s = 0; s < Sources; ++s) {
                 if (p.source[s].weight <= 0) continue;
@@ -228,6 +242,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
                 if (top > best[s]) return -1.0f;
             }
         } else if (!p.block_empty[index]) {
+            full_block = index;
             return -1.0f;
         }
         Vec3 lo = to_vec3(p.brick.lo) + to_vec3(b) * float(p.block_size);
@@ -235,6 +250,15 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
         hi = {fminf(hi.x, float(p.brick.hi.x)), fminf(hi.y, float(p.brick.hi.y)), fminf(hi.z, float(p.brick.hi.z))};
         return intersect(Box{lo, hi}, e_origin, e_inverse).t_far;
     };
+
+    // The owned segments are consecutive (the brick is convex): trim the candidates at both ends once,
+    // instead of testing every segment.
+    auto owned = [&](int k) {
+        float a = lattice.boundary(k), b = lattice.boundary(k + 1);
+        return b > a && owns(e_origin + e_direction * (0.5f * (a + b)));
+    };
+    while (k_begin <= k_end && !owned(k_begin)) ++k_begin;
+    while (k_end >= k_begin && !owned(k_end)) --k_end;
 
     float transmittance = 1.0f;
     Vec3 color{0, 0, 0};
@@ -256,11 +280,6 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
                     continue;
                 }
             }
-        }
-        float middle = 0.5f * (a + b);
-        if (!owns(e_origin + e_direction * middle)) {
-            if (middle > c1) break;
-            continue;
         }
         IRIS_UNROLL for (int s = 0; s < n; ++s) {
             v_front[s] = (sampled_k == k - 1) ? v_back[s] : rs.value(s, a);

@@ -52,22 +52,31 @@ Buffer<T>& reuse(Buffer<T>& buffer, size_t count) {
 }
 
 // The parameters live in a one-element buffer of the backend: a kernel that took their address in
-// parameter space would copy the whole struct to local memory per thread.
-template <typename Sampler>
-void launch_raycast(Backend backend, const RenderParams* params, int source_count, const Sampler* samplers,
-                    long long pixels) {
+// parameter space would copy the whole struct to local memory per thread. `MinBlocks` > 0 caps the
+// registers so that that many blocks of 128 threads fit on an SM (more warps to hide texture latency,
+// at the price of spills); 0 leaves the registers to the compiler.
+template <int MinBlocks, typename Sampler>
+void launch_raycast_with(Backend backend, const RenderParams* params, int source_count, const Sampler* samplers,
+                         long long threads) {
     Sampler a = samplers[0], b = samplers[1];
     if (source_count == 1) {
-        parallel_for(backend, "raycast", pixels, [=] IRIS_CPU_GPU(long long pixel) {
+        parallel_for_occupancy<MinBlocks>(backend, "raycast", threads, [=] IRIS_CPU_GPU(long long thread) {
             Sampler one[1] = {a};
-            render_pixel<Sampler, 1>(*params, one, pixel);
+            render_pixel<Sampler, 1>(*params, one, thread);
         });
     } else {
-        parallel_for(backend, "raycast", pixels, [=] IRIS_CPU_GPU(long long pixel) {
+        parallel_for_occupancy<MinBlocks>(backend, "raycast", threads, [=] IRIS_CPU_GPU(long long thread) {
             Sampler pair[2] = {a, b};
-            render_pixel<Sampler, 2>(*params, pair, pixel);
+            render_pixel<Sampler, 2>(*params, pair, thread);
         });
     }
+}
+
+template <typename Sampler>
+void launch_raycast(Backend backend, int blocks_per_sm, const RenderParams* params, int source_count,
+                    const Sampler* samplers, long long threads) {
+    if (blocks_per_sm == 6) launch_raycast_with<6>(backend, params, source_count, samplers, threads);
+    else launch_raycast_with<0>(backend, params, source_count, samplers, threads);
 }
 
 }  // namespace
@@ -253,6 +262,7 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
         throw Error("sources: a scene needs one or two sources");
     if (options.preview_factor < 1) throw Error("preview factor must be at least 1");
     if (options.table_size < 2 || options.table_size > 4096) throw Error("table size must be in [2, 4096]");
+    if (options.blocks_per_sm != 0 && options.blocks_per_sm != 6) throw Error("blocks per SM must be 0 or 6");
     if (scene.clip.planes.size() > size_t(kMaxClipPlanes)) throw Error("clip.planes: at most 8 planes");
     if (!scene.camera_set) throw Error("camera: the scene sets no camera");
     // Transfer functions steered over a long run: drop old tables between frames, never within one.
@@ -365,18 +375,21 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
         TextureSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
             samplers[s] = {prepared[s]->texture.handle(), prepared[s]->field.data_lo, prepared[s]->field.extent};
-        launch_raycast(backend_, params.data(), p.source_count, samplers, pixels);
+        launch_raycast(backend_, options.blocks_per_sm, params.data(), p.source_count, samplers,
+                       raycast_threads(width, height));
     } else if (common == Sampling::derived) {
         DenseSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
             samplers[s] = {prepared[s]->dense.data(), prepared[s]->field.data_lo, prepared[s]->field.extent,
                            prepared[s]->nearest};
-        launch_raycast(backend_, params.data(), p.source_count, samplers, pixels);
+        launch_raycast(backend_, options.blocks_per_sm, params.data(), p.source_count, samplers,
+                       raycast_threads(width, height));
     } else {
         DirectSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
             samplers[s] = {prepared[s]->field, prepared[s]->expression, prepared[s]->nearest};
-        launch_raycast(backend_, params.data(), p.source_count, samplers, pixels);
+        launch_raycast(backend_, options.blocks_per_sm, params.data(), p.source_count, samplers,
+                       raycast_threads(width, height));
     }
     double raycast_ms = stopwatch.stop_ms();
     timings_ = pending_;

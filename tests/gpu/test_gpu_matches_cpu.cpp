@@ -18,11 +18,10 @@ struct Case {
     bool clipped;
 };
 
-LocalImage render_on(Backend b, const Case& c, Sampling sampling) {
-    Grid grid{{40, 48, 36}, {1, 0.8f, 1.2f}, {0, 0, 0}};
-    Volume volume(b, grid);
-    volume.add("E", make_example("wake", "E", grid.cells), 3);
-    volume.add("density", make_example("wake", "density", grid.cells));
+const Grid kGrid{{40, 48, 36}, {1, 0.8f, 1.2f}, {0, 0, 0}};
+
+Scene render_scene(const Case& c, Sampling sampling) {
+    Grid grid = kGrid;
     std::string a = std::string(R"({"name": "E", "expression": "length", "interpolation": ")") +
                     (c.nearest ? "nearest" : "trilinear") +
                     R"(", "transfer_function": {"colormap": "red-green", "opacity": {"erf": {"slope": 5, "offset_x": 0.4, "offset_y": 0.3}}}})";
@@ -42,6 +41,14 @@ LocalImage render_on(Backend b, const Case& c, Sampling sampling) {
         scene.clip.max = {1, 0.9f, 0.7f};
         scene.clip.planes.push_back({centre, {1, 0.3f, 0.2f}});
     }
+    return scene;
+}
+
+LocalImage render_on(Backend b, const Case& c, Sampling sampling) {
+    Volume volume(b, kGrid);
+    volume.add("E", make_example("wake", "E", kGrid.cells), 3);
+    volume.add("density", make_example("wake", "density", kGrid.cells));
+    Scene scene = render_scene(c, sampling);
     RenderOptions options;
     options.termination = 0;
     return volume.renderer->render(scene, options);
@@ -79,7 +86,9 @@ TEST(GpuMatchesCpu, HardwareTextureWithinTwoThousandths) {
         if (c.mode == Mode::iso) continue;  // a texture-filtered surface moves by a fraction of a cell
         LocalImage cpu = render_on(Backend::cpu, c, Sampling::derived);
         LocalImage gpu = render_on(Backend::cuda, c, Sampling::texture);
-        float d = difference(cpu, gpu, c.mode);
+        // The frames as seen (for mip: the maxima coloured and over the background).
+        Scene scene = render_scene(c, Sampling::texture);
+        float d = max_difference(finish_image(cpu, scene), finish_image(gpu, scene));
         std::printf("  %-24s texture   max |gpu - cpu| = %.3g\n", c.name, d);
         EXPECT_LT(d, 2e-3f) << c.name;
     }

@@ -39,6 +39,8 @@ TEST(Convergence, CoarseStepMatchesFineStepWithinTwoThousandths) {
     for (int sources = 1; sources <= 2; ++sources) {
         Scene scene = scene_with(sources == 1 ? std::string(kSmoothTf) : std::string(kSmoothTf) + "," + kSecondTf, 40, 40);
         scene.weight_a = 0.6f;
+        // Software trilinear on every backend: this tests the integration, not the texture's weights.
+        scene.sampling = Sampling::derived;
         scene.camera = oblique(grid, {0.5f, 0.7f, 1});
         scene.camera_set = true;
         RenderOptions options;
@@ -86,6 +88,7 @@ TEST(Bricks, SplitRendersEqualTheWhole) {
         scene.mode = mode;
         scene.weight_a = 0.7f;
         scene.iso_value = 0.45f;
+        scene.sampling = Sampling::derived;  // exactness holds for software trilinear; textures round weights
         scene.clip.min = {0.05f, 0, 0.1f};
         scene.clip.planes.push_back({{0, 10, 12}, {0.2f, -1, 0.1f}});
         for (const CameraSpec& camera : cameras) {
@@ -140,6 +143,7 @@ TEST(Bricks, GuardsFollowTheScene) {
         scene.step = v.step;
         scene.iso_value = v.iso;
         scene.weight_a = v.weight;
+        scene.sampling = Sampling::derived;
         if (v.gradient) scene.sources[0].gradient_opacity = {{0, 0.2f}, {0.1f, 1}};
         scene.camera = oblique(grid, {0.5f, 0.4f, 1});
         scene.camera_set = true;
@@ -248,6 +252,7 @@ TEST(Options, VectorFieldsExpressionsAndSamplingAgree) {
     Scene reference = scene_with(std::string(R"({"name": "E2")") + tf, 24, 24);
     reference.camera = oblique(grid, {1, 0.5f, 0.8f});
     reference.camera_set = true;
+    reference.sampling = Sampling::derived;
     RenderOptions options;
     options.termination = 0;
     LocalImage expected = volume.renderer->render(reference, options);

@@ -11,7 +11,10 @@ build)
   cmake -S . -B .gpu/build -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 > /dev/null
   cmake --build .gpu/build -j"$(nproc)"
   bash ../shared/device/bundle-libs.sh .gpu .gpu/build/apps/iris-render .gpu/build/apps/iris-bench .gpu/build/tests/iris_tests
+  # Only what runs there travels: no objects, archives or CMake's own scratch.
   find .gpu/build \( -name '*.o' -o -name '*.a' \) -delete
+  find .gpu/build -name CMakeFiles -type d -prune -exec rm -rf {} +
+  rm -f .gpu/build/tests/iris_mpi_tests
   du -sh .gpu
   ;;
 run)

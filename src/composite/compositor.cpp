@@ -87,8 +87,8 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
     if (options.radix < 2) throw Error("composite: radix-k needs k >= 2");
     CompositeStats local;
     PixelRecords records(mine);
+    const PixelLayout layout = records.layout;
     const long long pixels = records.pixels();
-    const int width = records.width;
     Strategy strategy = options.strategy == Strategy::automatic ? choose_strategy(size, pixels) : options.strategy;
     local.strategy = strategy;
 
@@ -113,14 +113,15 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
         int partner = order[position ^ 1];
         std::vector<uint8_t> message;
         if (position & 1) {
-            encode_pixels(records, 0, pixels, options, message, local);
+            encode_pixels(layout, records.at(0), 0, pixels, options, message, local);
             MPI_Send(message.data(), int(message.size()), MPI_BYTE, partner, tag, comm);
             active = false;
         } else {
             receive_message(comm, partner, tag, message);
-            PixelRecords back = records.empty_like();
-            decode_pixels(message, back, 0, pixels);
-            records.blend_behind(back, 0, pixels);
+            std::vector<float> back(records.data.size());
+            fill_empty(layout, back.data(), pixels);
+            decode_pixels(message, layout, back.data(), 0, pixels);
+            blend_behind(layout, records.at(0), back.data(), pixels);
         }
     }
 
@@ -134,7 +135,10 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
     int me = virtual_of(position);
     Region region{0, pixels};
     if (active && !rounds.empty()) {
-        PixelRecords accumulated = records, incoming = records;  // scratch, reused every round
+        // Scratch for the part a rank keeps, sized for the first (largest) round and reused.
+        const int r = layout.floats_per_pixel;
+        std::vector<float> accumulated, incoming;
+        std::vector<uint8_t> message;
         int stride = 1;
         for (size_t round = 0; round < rounds.size(); ++round) {
             int f = rounds[round];
@@ -145,27 +149,29 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
                 if (j == digit) continue;
                 int peer = order[first_position_of(me + (j - digit) * stride)];
                 Region part = part_of(region, f, j);
-                encode_pixels(records, part.lo, part.hi, options, outgoing[j], local);
+                encode_pixels(layout, records.at(part.lo), part.lo, part.hi, options, outgoing[j], local);
                 requests.emplace_back();
                 MPI_Isend(outgoing[j].data(), int(outgoing[j].size()), MPI_BYTE, peer, tag + 1 + int(round), comm,
                           &requests.back());
             }
             Region keep = part_of(region, f, digit);
+            long long count = keep.hi - keep.lo;
+            accumulated.resize(size_t(count) * r);
+            incoming.resize(size_t(count) * r);
             // Blend front to back: the parts of group members 0 .. f-1 in visibility order.
-            accumulated.fill_empty(keep.lo, keep.hi);
-            std::vector<uint8_t> message;
+            fill_empty(layout, accumulated.data(), count);
             for (int j = 0; j < f; ++j) {
                 if (j == digit) {
-                    accumulated.blend_behind(records, keep.lo, keep.hi);
+                    blend_behind(layout, accumulated.data(), records.at(keep.lo), count);
                     continue;
                 }
                 int peer = order[first_position_of(me + (j - digit) * stride)];
                 receive_message(comm, peer, tag + 1 + int(round), message);
-                incoming.fill_empty(keep.lo, keep.hi);
-                decode_pixels(message, incoming, keep.lo, keep.hi);
-                accumulated.blend_behind(incoming, keep.lo, keep.hi);
+                fill_empty(layout, incoming.data(), count);
+                decode_pixels(message, layout, incoming.data(), keep.lo, keep.hi);
+                blend_behind(layout, accumulated.data(), incoming.data(), count);
             }
-            records.copy_from(accumulated, keep.lo, keep.hi);
+            std::copy(accumulated.begin(), accumulated.end(), records.at(keep.lo));
             MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
             region = keep;
             stride *= f;
@@ -175,7 +181,7 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
 
     // Gather the regions (dense float32 records) on the display rank, or everywhere.
     auto t1 = Clock::now();
-    const int r = records.floats_per_pixel;
+    const int r = layout.floats_per_pixel;
     std::vector<int> counts(size, 0), displacements(size, 0);
     for (int v = 0; v < virtual_count; ++v) {
         Region g = final_region(pixels, rounds, v);
@@ -183,12 +189,16 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
         counts[owner] = int((g.hi - g.lo) * r);
         displacements[owner] = int(g.lo * r);
     }
-    const float* send = records.data.data() + region.lo * r;
+    const float* send = records.at(region.lo);
     int send_count = active ? int((region.hi - region.lo) * r) : 0;
     LocalImage result;
     bool receives = options.to_all || rank == options.display_rank;
+    // Every pixel of the final image lies in exactly one rank's region: no need to clear it first.
     PixelRecords final_records;
-    if (receives) final_records = records.empty_like();
+    final_records.layout = layout;
+    final_records.width = records.width;
+    final_records.height = records.height;
+    if (receives) final_records.data.resize(records.data.size());
     if (options.to_all) {
         MPI_Allgatherv(send, send_count, MPI_FLOAT, final_records.data.data(), counts.data(), displacements.data(),
                        MPI_FLOAT, comm);
@@ -199,7 +209,7 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
         if (rank != options.display_rank) local.bytes_sent += (long long)send_count * 4;
     }
     local.bytes_dense += (long long)send_count * 4 * (options.to_all ? size - 1 : (rank != options.display_rank));
-    if (receives) result = final_records.to_image(width, mine.height);
+    if (receives) result = final_records.to_image();
     local.gather_ms = ms_since(t1);
     if (stats) *stats = local;
     return result;

@@ -7,22 +7,66 @@
 
 namespace iris {
 
-PixelRecords::PixelRecords(const LocalImage& image)
-    : mode(image.mode), depth_source(image.depth_source), width(image.width), height(image.height) {
-    long long n = pixels();
+PixelLayout pixel_layout(Mode mode, int depth_source) {
+    PixelLayout l;
+    l.mode = mode;
+    l.depth_source = depth_source;
     if (mode == Mode::alpha) {
-        floats_per_pixel = colour_channels = 4;
+        l.floats_per_pixel = l.colour_channels = 4;
     } else if (mode == Mode::iso) {
-        floats_per_pixel = 5;
-        colour_channels = 4;
+        l.floats_per_pixel = 5;
+        l.colour_channels = 4;
     } else {
-        floats_per_pixel = 3;
-        colour_channels = 0;
+        l.floats_per_pixel = 3;
+        l.colour_channels = 0;
     }
-    data.resize(size_t(n) * floats_per_pixel);
-    for (long long i = 0; i < n; ++i) {
-        float* d = &data[size_t(i) * floats_per_pixel];
-        if (mode == Mode::mip) {
+    return l;
+}
+
+void fill_empty(const PixelLayout& l, float* d, long long count) {
+    for (long long i = 0; i < count; ++i, d += l.floats_per_pixel) {
+        if (l.mode == Mode::mip) {
+            d[0] = d[1] = -1.0f;
+            d[2] = INFINITY;
+        } else {
+            d[0] = d[1] = d[2] = d[3] = 0.0f;
+            if (l.mode == Mode::iso) d[4] = INFINITY;
+        }
+    }
+}
+
+bool is_active(const PixelLayout& l, const float* d) {
+    if (l.mode == Mode::mip) return d[0] >= 0 || d[1] >= 0;
+    if (l.mode == Mode::iso) return std::isfinite(d[4]);
+    return d[3] != 0 || d[0] != 0 || d[1] != 0 || d[2] != 0;
+}
+
+void blend_behind(const PixelLayout& l, float* f, const float* b, long long count) {
+    const int r = l.floats_per_pixel;
+    for (long long i = 0; i < count; ++i, f += r, b += r) {
+        if (l.mode == Mode::alpha) {
+            float t = 1.0f - f[3];
+            for (int c = 0; c < 4; ++c) f[c] += b[c] * t;
+        } else if (l.mode == Mode::iso) {
+            if (b[4] < f[4])
+                for (int c = 0; c < 5; ++c) f[c] = b[c];
+        } else {
+            for (int s = 0; s < 2; ++s)
+                if (b[s] > f[s]) {
+                    f[s] = b[s];
+                    if (s == l.depth_source) f[2] = b[2];
+                }
+        }
+    }
+}
+
+PixelRecords::PixelRecords(const LocalImage& image)
+    : layout(pixel_layout(image.mode, image.depth_source)), width(image.width), height(image.height) {
+    long long n = pixels();
+    data.resize(size_t(n) * layout.floats_per_pixel);
+    float* d = data.data();
+    for (long long i = 0; i < n; ++i, d += layout.floats_per_pixel) {
+        if (layout.mode == Mode::mip) {
             d[0] = image.maximum[2 * i];
             d[1] = image.maximum[2 * i + 1];
             d[2] = image.depth[i];
@@ -32,81 +76,29 @@ PixelRecords::PixelRecords(const LocalImage& image)
         d[1] = image.rgba[i].y;
         d[2] = image.rgba[i].z;
         d[3] = image.rgba[i].w;
-        if (mode == Mode::iso) d[4] = image.depth[i];
+        if (layout.mode == Mode::iso) d[4] = image.depth[i];
     }
 }
 
-PixelRecords PixelRecords::empty_like() const {
-    PixelRecords e = *this;
-    e.fill_empty(0, pixels());
-    return e;
-}
-
-void PixelRecords::fill_empty(long long lo, long long hi) {
-    for (long long i = lo; i < hi; ++i) {
-        float* d = &data[size_t(i) * floats_per_pixel];
-        if (mode == Mode::mip) {
-            d[0] = d[1] = -1.0f;
-            d[2] = INFINITY;
-        } else {
-            d[0] = d[1] = d[2] = d[3] = 0.0f;
-            if (mode == Mode::iso) d[4] = INFINITY;
-        }
-    }
-}
-
-bool PixelRecords::active(long long i) const {
-    const float* d = &data[size_t(i) * floats_per_pixel];
-    if (mode == Mode::mip) return d[0] >= 0 || d[1] >= 0;
-    if (mode == Mode::iso) return std::isfinite(d[4]);
-    return d[3] != 0 || d[0] != 0 || d[1] != 0 || d[2] != 0;
-}
-
-void PixelRecords::blend_behind(const PixelRecords& back, long long lo, long long hi) {
-    const int r = floats_per_pixel;
-    for (long long i = lo; i < hi; ++i) {
-        float* f = &data[size_t(i) * r];
-        const float* b = &back.data[size_t(i) * r];
-        if (mode == Mode::alpha) {
-            float t = 1.0f - f[3];
-            for (int c = 0; c < 4; ++c) f[c] += b[c] * t;
-        } else if (mode == Mode::iso) {
-            if (b[4] < f[4])
-                for (int c = 0; c < 5; ++c) f[c] = b[c];
-        } else {
-            for (int s = 0; s < 2; ++s)
-                if (b[s] > f[s]) {
-                    f[s] = b[s];
-                    if (s == depth_source) f[2] = b[2];
-                }
-        }
-    }
-}
-
-void PixelRecords::copy_from(const PixelRecords& other, long long lo, long long hi) {
-    std::memcpy(&data[size_t(lo) * floats_per_pixel], &other.data[size_t(lo) * floats_per_pixel],
-                size_t(hi - lo) * floats_per_pixel * sizeof(float));
-}
-
-LocalImage PixelRecords::to_image(int w, int h) const {
+LocalImage PixelRecords::to_image() const {
     LocalImage image;
-    image.width = w;
-    image.height = h;
-    image.mode = mode;
-    image.depth_source = depth_source;
-    long long n = (long long)w * h;
+    image.width = width;
+    image.height = height;
+    image.mode = layout.mode;
+    image.depth_source = layout.depth_source;
+    long long n = pixels();
     image.rgba.assign(n, Vec4{0, 0, 0, 0});
     image.depth.assign(n, INFINITY);
-    if (mode == Mode::mip) image.maximum.resize(2 * n);
-    for (long long i = 0; i < n; ++i) {
-        const float* d = &data[size_t(i) * floats_per_pixel];
-        if (mode == Mode::mip) {
+    if (layout.mode == Mode::mip) image.maximum.resize(2 * n);
+    const float* d = data.data();
+    for (long long i = 0; i < n; ++i, d += layout.floats_per_pixel) {
+        if (layout.mode == Mode::mip) {
             image.maximum[2 * i] = d[0];
             image.maximum[2 * i + 1] = d[1];
             image.depth[i] = d[2];
         } else {
             image.rgba[i] = {d[0], d[1], d[2], d[3]};
-            if (mode == Mode::iso) image.depth[i] = d[4];
+            if (layout.mode == Mode::iso) image.depth[i] = d[4];
         }
     }
     return image;
@@ -183,35 +175,36 @@ T take(const std::vector<uint8_t>& in, size_t& at) {
 
 }  // namespace
 
-void encode_pixels(const PixelRecords& records, long long lo, long long hi, const CompositeOptions& options,
-                   std::vector<uint8_t>& out, CompositeStats& stats) {
+void encode_pixels(const PixelLayout& layout, const float* records, long long lo, long long hi,
+                   const CompositeOptions& options, std::vector<uint8_t>& out, CompositeStats& stats) {
+    const int r = layout.floats_per_pixel;
+    auto active = [&](long long i) { return is_active(layout, records + size_t(i - lo) * r); };
     out.clear();
     std::vector<std::pair<int32_t, int32_t>> runs;  // (offset from lo, length)
     if (options.sparse) {
         for (long long i = lo; i < hi;) {
-            while (i < hi && !records.active(i)) ++i;
+            while (i < hi && !active(i)) ++i;
             long long start = i;
-            while (i < hi && records.active(i)) ++i;
+            while (i < hi && active(i)) ++i;
             if (i > start) runs.emplace_back(int32_t(start - lo), int32_t(i - start));
         }
     } else if (hi > lo) {
         runs.emplace_back(0, int32_t(hi - lo));
     }
-    bool half = options.format == PixelFormat::float16 && records.colour_channels > 0;
-    long long active = 0;
-    for (auto& run : runs) active += run.second;
-    out.reserve(sizeof(Header) + runs.size() * 8 + size_t(active) * records.floats_per_pixel * 4);
+    bool half = options.format == PixelFormat::float16 && layout.colour_channels > 0;
+    long long active_pixels = 0;
+    for (auto& run : runs) active_pixels += run.second;
+    out.reserve(sizeof(Header) + runs.size() * 8 + size_t(active_pixels) * r * 4);
     put(out, Header{lo, hi, int32_t(runs.size()), uint8_t(half), {0, 0, 0}});
     for (auto& run : runs) {
         put(out, run.first);
         put(out, run.second);
     }
-    const int r = records.floats_per_pixel;
     size_t at = out.size();
-    out.resize(at + size_t(active) * r * (half ? 2 : 4) + (half ? size_t(active) * (r - records.colour_channels) * 2 : 0));
+    out.resize(at + size_t(active_pixels) * r * (half ? 2 : 4) + (half ? size_t(active_pixels) * (r - layout.colour_channels) * 2 : 0));
     uint8_t* write = out.data() + at;
     for (auto& run : runs) {
-        const float* d = &records.data[size_t(lo + run.first) * r];
+        const float* d = records + size_t(run.first) * r;
         if (!half) {
             std::memcpy(write, d, size_t(run.second) * r * 4);
             write += size_t(run.second) * r * 4;
@@ -219,7 +212,7 @@ void encode_pixels(const PixelRecords& records, long long lo, long long hi, cons
         }
         for (long long i = 0; i < run.second; ++i, d += r)
             for (int c = 0; c < r; ++c) {
-                if (c < records.colour_channels) {
+                if (c < layout.colour_channels) {
                     uint16_t h = float_to_half(d[c]);
                     std::memcpy(write, &h, 2);
                     write += 2;
@@ -234,7 +227,8 @@ void encode_pixels(const PixelRecords& records, long long lo, long long hi, cons
     stats.bytes_dense += (hi - lo) * r * 4;
 }
 
-void decode_pixels(const std::vector<uint8_t>& message, PixelRecords& records, long long lo, long long hi) {
+void decode_pixels(const std::vector<uint8_t>& message, const PixelLayout& layout, float* records, long long lo,
+                   long long hi) {
     size_t at = 0;
     Header h = take<Header>(message, at);
     if (h.lo != lo || h.hi != hi || h.runs < 0 || h.runs > hi - lo)
@@ -246,9 +240,9 @@ void decode_pixels(const std::vector<uint8_t>& message, PixelRecords& records, l
         if (run.first < 0 || run.second < 0 || lo + run.first + run.second > hi)
             throw Error("compositor: a pixel run outside its region");
     }
-    const int r = records.floats_per_pixel;
+    const int r = layout.floats_per_pixel;
     for (auto& run : runs) {
-        float* d = &records.data[size_t(lo + run.first) * r];
+        float* d = records + size_t(run.first) * r;
         if (!h.half) {
             size_t bytes = size_t(run.second) * r * 4;
             if (at + bytes > message.size()) throw Error("compositor: truncated pixel message");
@@ -258,7 +252,7 @@ void decode_pixels(const std::vector<uint8_t>& message, PixelRecords& records, l
         }
         for (long long i = 0; i < run.second; ++i, d += r)
             for (int c = 0; c < r; ++c)
-                d[c] = c < records.colour_channels ? half_to_float(take<uint16_t>(message, at)) : take<float>(message, at);
+                d[c] = c < layout.colour_channels ? half_to_float(take<uint16_t>(message, at)) : take<float>(message, at);
     }
     if (at != message.size()) throw Error("compositor: trailing bytes in a pixel message");
 }

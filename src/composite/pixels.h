@@ -13,34 +13,43 @@
 
 namespace iris {
 
-struct PixelRecords {
+// How a mode's pixels are laid out in a record.
+struct PixelLayout {
     Mode mode = Mode::alpha;
     int depth_source = 0;
-    int width = 0, height = 0;
     int floats_per_pixel = 4;
     int colour_channels = 4;  // the leading channels that float16 may narrow
+};
+
+PixelLayout pixel_layout(Mode mode, int depth_source);
+// Sets `count` records to the empty pixel (transparent, no hit, no maximum).
+void fill_empty(const PixelLayout& layout, float* records, long long count);
+// front = front over back (alpha), the nearer hit (iso), the larger maxima (mip), for `count` records.
+void blend_behind(const PixelLayout& layout, float* front, const float* back, long long count);
+bool is_active(const PixelLayout& layout, const float* record);
+
+// A whole image as records.
+struct PixelRecords {
+    PixelLayout layout;
+    int width = 0, height = 0;
     std::vector<float> data;
 
     PixelRecords() = default;
     explicit PixelRecords(const LocalImage& image);
     long long pixels() const { return (long long)width * height; }
-    // Records of the same shape holding the empty pixel (transparent, no hit, no maximum).
-    PixelRecords empty_like() const;
-    // Sets pixels [lo, hi) to the empty pixel.
-    void fill_empty(long long lo, long long hi);
-    // This over `back` (alpha), the nearer hit (iso), the larger maxima (mip), over pixels [lo, hi).
-    void blend_behind(const PixelRecords& back, long long lo, long long hi);
-    void copy_from(const PixelRecords& other, long long lo, long long hi);
-    bool active(long long pixel) const;
-    LocalImage to_image(int width, int height) const;
+    float* at(long long pixel) { return data.data() + size_t(pixel) * layout.floats_per_pixel; }
+    const float* at(long long pixel) const { return data.data() + size_t(pixel) * layout.floats_per_pixel; }
+    LocalImage to_image() const;
 };
 
-// Appends the pixels [lo, hi) of `records` to `out` in wire form and counts the bytes in `stats`.
-void encode_pixels(const PixelRecords& records, long long lo, long long hi, const CompositeOptions& options,
-                   std::vector<uint8_t>& out, CompositeStats& stats);
-// Writes a message's pixels into `records`, which must hold the empty pixel over [lo, hi).
-// Throws iris::Error if the message does not describe exactly that range.
-void decode_pixels(const std::vector<uint8_t>& message, PixelRecords& records, long long lo, long long hi);
+// Appends the pixels [lo, hi), whose records start at `records`, to `out` in wire form and counts
+// the bytes in `stats`.
+void encode_pixels(const PixelLayout& layout, const float* records, long long lo, long long hi,
+                   const CompositeOptions& options, std::vector<uint8_t>& out, CompositeStats& stats);
+// Writes a message's pixels into `records` (the records of [lo, hi)), which must hold the empty
+// pixel. Throws iris::Error if the message does not describe exactly that range.
+void decode_pixels(const std::vector<uint8_t>& message, const PixelLayout& layout, float* records, long long lo,
+                   long long hi);
 // Receives one message of unknown size from `source` with `tag`.
 void receive_message(MPI_Comm comm, int source, int tag, std::vector<uint8_t>& message);
 

@@ -18,7 +18,7 @@ void build_preintegration_table(Backend backend, const Vec4* transfer, int size,
         for (int q = 0; q < steps; ++q) {
             Vec4 c = lookup_transfer(transfer, v0 + (v1 - v0) * ((q + 0.5f) / steps));
             float tau = -logf(1.0f - fminf(c.w, kOpacityCap)) * h;
-            float alpha = 1.0f - expf(-tau);
+            float alpha = opacity_of(tau);  // 1 - exp(-tau) would cancel for the tiny tau of fine steps
             color = color + Vec3{c.x, c.y, c.z} * (alpha * transmittance);
             transmittance *= 1.0f - alpha;
             tau_total += tau;

@@ -172,7 +172,9 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     size_t free_bytes = memory_info(backend_).first;
     if (sampling == Sampling::automatic) {
         bool identity = field->second.components == 1 && expression.count == 0;
-        if (backend_ == Backend::cuda && free_bytes > size_t(stored) * sizeof(float) * 3)
+        // The texture is the fastest path (docs/PERFORMANCE.md) but its weights have 8 fractional bits:
+        // fine for the integral of alpha mode, too coarse for a maximum or a surface's position.
+        if (backend_ == Backend::cuda && scene.mode == Mode::alpha && free_bytes > size_t(stored) * sizeof(float) * 3)
             sampling = Sampling::texture;
         else if (!identity && free_bytes > size_t(stored) * sizeof(float) * 2)
             sampling = Sampling::derived;

@@ -90,7 +90,9 @@ TEST(GpuMatchesCpu, HardwareTextureWithinTwoThousandths) {
         Scene scene = render_scene(c, Sampling::texture);
         float d = max_difference(finish_image(cpu, scene), finish_image(gpu, scene));
         std::printf("  %-24s texture   max |gpu - cpu| = %.3g\n", c.name, d);
-        EXPECT_LT(d, 2e-3f) << c.name;
+        // Alpha integrates the rounding of the weights away; a maximum shows it (up to 1/512 of the
+        // value step between cells), which is why "auto" samples mip and iso in software.
+        EXPECT_LT(d, c.mode == Mode::mip ? 5e-3f : 2e-3f) << c.name;
     }
 }
 

@@ -52,7 +52,9 @@ TEST(Convergence, CoarseStepMatchesFineStepWithinTwoThousandths) {
         float brightest = 0;
         for (const Vec3& p : fine.pixels) brightest = std::fmax(brightest, p.x + p.y + p.z);
         ASSERT_GT(brightest, 0.3f) << "the scene must show something";
-        EXPECT_LT(max_difference(coarse, fine), 2e-3f) << sources << " source(s)";
+        float difference = max_difference(coarse, fine);
+        std::printf("  %d source(s): max difference step 0.5 against step 0.01 = %.3g\n", sources, difference);
+        EXPECT_LT(difference, 2e-3f) << sources << " source(s)";
     }
 }
 

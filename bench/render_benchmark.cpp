@@ -29,7 +29,7 @@ struct Workload {
     Sampling sampling = Sampling::automatic;
     bool skipping = true;
     int preview = 1;        // progressive refinement's preview factor
-    int blocks_per_sm = 0;  // the ray caster's register cap (RenderOptions::blocks_per_sm)
+    int blocks_per_sm = 6;  // the ray caster's register cap (RenderOptions::blocks_per_sm)
     bool sparse = false;    // opacity zero below 0.3 of the range: empty space to skip
 };
 
@@ -158,7 +158,7 @@ int render_benchmark(Backend backend, const std::string& which, int repeats, con
         add("target", {256, 1024, 256}, 1920, 1080, "E+E");
         if (compare_options) {
             Workload target = list.back();
-            // Progressive refinement's preview frames, the register cap, and empty-space skipping on
+            // Progressive refinement's preview frames, no register cap, and empty-space skipping on
             // data with empty space.
             for (int f : {2, 4}) {
                 list.push_back(target);
@@ -166,8 +166,8 @@ int render_benchmark(Backend backend, const std::string& which, int repeats, con
                 list.back().preview = f;
             }
             list.push_back(target);
-            list.back().table = "target/6bpsm";
-            list.back().blocks_per_sm = 6;
+            list.back().table = "target/free-registers";
+            list.back().blocks_per_sm = 0;
             for (bool skip : {true, false}) {
                 list.push_back(target);
                 list.back().table = skip ? "sparse" : "sparse-noskip";

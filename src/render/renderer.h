@@ -25,9 +25,9 @@ struct RenderOptions {
     int table_size = 256;        // pre-integration table entries per axis
     // Progressive refinement: a preview renders width/factor x height/factor rays at factor x step.
     int preview_factor = 1;
-    // GPU tuning: 6 caps the ray caster's registers so that six blocks of 128 threads fit on an SM;
-    // 0 leaves them to the compiler. docs/PERFORMANCE.md has the measurement behind the default.
-    int blocks_per_sm = 0;
+    // GPU tuning: 6 caps the ray caster's registers so that six blocks of 128 threads fit on an SM
+    // (28 % faster than the compiler's choice on an H100, docs/PERFORMANCE.md); 0 leaves them alone.
+    int blocks_per_sm = 6;
     // "range": "auto" resolves to these when given (the global range over all ranks), else to the
     // brick's own range.
     std::array<std::optional<std::pair<float, float>>, kMaxSources> global_range;

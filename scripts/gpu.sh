@@ -23,7 +23,7 @@ run)
   export LD_LIBRARY_PATH=$here/.gpu/lib:${LD_LIBRARY_PATH:-}
   [ -f .gpu/mpi/env.sh ] && source .gpu/mpi/env.sh
   nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv,noheader | tee "$logs/card.txt"
-  git log -1 --format='%H %cd' 2>/dev/null | tee "$logs/commit.txt" || true
+  if git rev-parse HEAD > /dev/null 2>&1; then git log -1 --format='%H %cd' | tee "$logs/commit.txt"; fi
   # ctest files hold this build's absolute paths from the build machine: lay the same path here.
   built_at=$(grep -m1 'CMAKE_HOME_DIRECTORY' .gpu/build/CMakeCache.txt | cut -d= -f2)
   if [ "$built_at" != "$here" ] && [ ! -e "$built_at" ]; then mkdir -p "$(dirname "$built_at")"; ln -s "$here" "$built_at"; fi

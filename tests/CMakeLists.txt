@@ -12,6 +12,7 @@ set_tests_properties(gpu PROPERTIES LABELS "gpu" ENVIRONMENT "IRIS_TEST_BACKEND=
 
 # Compositing under real mpirun, oversubscribed on CI's two cores.
 add_executable(iris_mpi_tests mpi/composite_test.cpp)
+target_include_directories(iris_mpi_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(iris_mpi_tests PRIVATE iris_composite iris_io)
 foreach(spec "1|1 1 1" "2|2 1 1 1 2 1 1 1 2" "3|3 1 1" "4|2 2 1 2 1 2 1 2 2" "5|5 1 1" "6|3 2 1" "8|2 2 2 4 2 1")
   string(REPLACE "|" ";" parts "${spec}")

@@ -9,6 +9,7 @@
 #include "composite/serial.h"
 #include "core/scene.h"
 #include "exec/device.h"
+#include "image_compare.h"
 #include "render/renderer.h"
 
 namespace iris::test {
@@ -53,28 +54,6 @@ inline Scene scene_with(const std::string& source_json, int width, int height) {
     s.width = width;
     s.height = height;
     return s;
-}
-
-// Largest absolute difference over the RGB (and alpha) channels of two local images.
-inline float max_difference(const LocalImage& a, const LocalImage& b) {
-    float d = 0;
-    for (size_t i = 0; i < a.rgba.size(); ++i) {
-        d = std::fmax(d, std::fabs(a.rgba[i].x - b.rgba[i].x));
-        d = std::fmax(d, std::fabs(a.rgba[i].y - b.rgba[i].y));
-        d = std::fmax(d, std::fabs(a.rgba[i].z - b.rgba[i].z));
-        d = std::fmax(d, std::fabs(a.rgba[i].w - b.rgba[i].w));
-    }
-    return d;
-}
-
-inline float max_difference(const RgbImage& a, const RgbImage& b) {
-    float d = 0;
-    for (size_t i = 0; i < a.pixels.size(); ++i) {
-        d = std::fmax(d, std::fabs(a.pixels[i].x - b.pixels[i].x));
-        d = std::fmax(d, std::fabs(a.pixels[i].y - b.pixels[i].y));
-        d = std::fmax(d, std::fabs(a.pixels[i].z - b.pixels[i].z));
-    }
-    return d;
 }
 
 // An orthographic camera looking down -z at the grid's centre, image covering the grid's x-y face

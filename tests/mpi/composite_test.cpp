@@ -12,6 +12,7 @@
 
 #include "composite/distributed.h"
 #include "composite/serial.h"
+#include "image_compare.h"
 #include "io/synthetic.h"
 
 using namespace iris;
@@ -27,17 +28,6 @@ void check(bool ok, const std::string& what) {
         ++failed;
         std::printf("FAIL (rank %d): %s\n", rank, what.c_str());
     }
-}
-
-float difference(const RgbImage& a, const RgbImage& b) {
-    if (a.pixels.size() != b.pixels.size()) return INFINITY;
-    float d = 0;
-    for (size_t i = 0; i < a.pixels.size(); ++i) {
-        d = std::fmax(d, std::fabs(a.pixels[i].x - b.pixels[i].x));
-        d = std::fmax(d, std::fabs(a.pixels[i].y - b.pixels[i].y));
-        d = std::fmax(d, std::fabs(a.pixels[i].z - b.pixels[i].z));
-    }
-    return d;
 }
 
 const char* kSources = R"({"sources": [
@@ -129,7 +119,7 @@ void run_decomposition(Int3 bricks, Grid grid) {
                 LocalImage image = render_distributed(MPI_COMM_WORLD, set.renderer, grid, set.decomposition, scene,
                                                       options, co, &frame);
                 if (rank == 0) {
-                    float d = difference(finish_image(image, scene), expected);
+                    float d = test::max_difference(finish_image(image, scene), expected);
                     char what[200];
                     std::snprintf(what, sizeof what, "%s %dx%dx%d camera %zu %s k=%d: max difference %.3g",
                                   mode_name(mode), bricks.x, bricks.y, bricks.z, c, strategy_name(frame.composite.strategy),
@@ -160,7 +150,7 @@ void run_decomposition(Int3 bricks, Grid grid) {
         LocalImage image = render_distributed(MPI_COMM_WORLD, set.renderer, grid, set.decomposition, scene, options, co);
         bool receives = co.to_all || rank == co.display_rank;
         if (receives) {
-            float d = difference(finish_image(image, scene), expected);
+            float d = test::max_difference(finish_image(image, scene), expected);
             check(d < (variant == 0 ? 2e-3f : 1e-5f), "variant " + std::to_string(variant) + " max difference " + std::to_string(d));
         } else {
             check(image.rgba.empty(), "a rank that is not the display rank gets no image");

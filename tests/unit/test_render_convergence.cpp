@@ -18,6 +18,19 @@ const char* kSmoothTf = R"({"name": "density", "transfer_function": {"colormap":
 const char* kSecondTf = R"({"name": "shell", "range": [0, 1.5], "transfer_function": {"colormap": "temperature",
     "opacity": {"points": [[0, 0], [0.4, 0.05], [1, 0.3]]}}})";
 
+// Two blob volumes, "density" and "shell", cut to whatever region a brick asks for.
+BrickLoader blob_fields(Grid grid, unsigned seed_a, unsigned seed_b) {
+    return [=](Int3 lo, Int3 extent) {
+        std::vector<BrickField> fields{{"density", 1, {}}, {"shell", 1, {}}};
+        for (int f = 0; f < 2; ++f) {
+            fields[f].values.resize(size_t(extent.x) * extent.y * extent.z);
+            fill_example(Backend::cpu, "blobs", "density", grid.cells, lo, extent, fields[f].values.data(),
+                         f == 0 ? seed_a : seed_b);
+        }
+        return fields;
+    };
+}
+
 CameraSpec oblique(Grid g, Vec3 direction, float distance_scale = 1.6f) {
     Box box = grid_box(g);
     Vec3 centre = (box.lo + box.hi) * 0.5f;
@@ -61,19 +74,7 @@ TEST(Convergence, CoarseStepMatchesFineStepWithinTwoThousandths) {
 // Rendering k bricks alone and blending them in visibility order equals the whole render.
 TEST(Bricks, SplitRendersEqualTheWhole) {
     Grid grid{{20, 18, 22}, {1, 0.9f, 1.1f}, {-3, 1, 2}};
-    std::vector<float> a = make_example("blobs", "density", grid.cells, 5);
-    std::vector<float> b = make_example("blobs", "density", grid.cells, 8);
-    BrickLoader load = [&](Int3 lo, Int3 extent) {
-        std::vector<BrickField> fields{{"density", 1, {}}, {"shell", 1, {}}};
-        for (int k = 0; k < extent.z; ++k)
-            for (int j = 0; j < extent.y; ++j)
-                for (int i = 0; i < extent.x; ++i) {
-                    size_t g = (lo.x + i) + size_t(grid.cells.x) * ((lo.y + j) + size_t(grid.cells.y) * (lo.z + k));
-                    fields[0].values.push_back(a[g]);
-                    fields[1].values.push_back(b[g]);
-                }
-        return fields;
-    };
+    BrickLoader load = blob_fields(grid, 5, 8);
     std::vector<CameraSpec> cameras{oblique(grid, {0.3f, 0.8f, 1}), oblique(grid, {-1, -0.2f, 0.4f}),
                                     oblique(grid, {0, 0, -1}),      // along an axis
                                     oblique(grid, {0.2f, -1, 0.3f}, 0.2f)};  // inside the volume
@@ -112,19 +113,7 @@ TEST(Bricks, SplitRendersEqualTheWhole) {
 // load more guard layers and still split exactly; mip depths follow the weighted source.
 TEST(Bricks, GuardsFollowTheScene) {
     Grid grid{{20, 16, 18}, {1, 1, 1}, {0, 0, 0}};
-    std::vector<float> a = make_example("blobs", "density", grid.cells, 31);
-    std::vector<float> b = make_example("blobs", "density", grid.cells, 32);
-    BrickLoader load = [&](Int3 lo, Int3 extent) {
-        std::vector<BrickField> fields{{"density", 1, {}}, {"shell", 1, {}}};
-        for (int k = 0; k < extent.z; ++k)
-            for (int j = 0; j < extent.y; ++j)
-                for (int i = 0; i < extent.x; ++i) {
-                    size_t g = (lo.x + i) + size_t(grid.cells.x) * ((lo.y + j) + size_t(grid.cells.y) * (lo.z + k));
-                    fields[0].values.push_back(a[g]);
-                    fields[1].values.push_back(b[g]);
-                }
-        return fields;
-    };
+    BrickLoader load = blob_fields(grid, 31, 32);
     RenderOptions options;
     options.termination = 0;
     struct Variant {

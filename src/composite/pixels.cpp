@@ -64,6 +64,10 @@ PixelRecords::PixelRecords(const LocalImage& image)
     : layout(pixel_layout(image.mode, image.depth_source)), width(image.width), height(image.height) {
     long long n = pixels();
     data.resize(size_t(n) * layout.floats_per_pixel);
+    if (layout.mode == Mode::alpha) {  // premultiplied RGBA is already the record
+        std::memcpy(data.data(), image.rgba.data(), size_t(n) * sizeof(Vec4));
+        return;
+    }
     float* d = data.data();
     for (long long i = 0; i < n; ++i, d += layout.floats_per_pixel) {
         if (layout.mode == Mode::mip) {
@@ -87,8 +91,12 @@ LocalImage PixelRecords::to_image() const {
     image.mode = layout.mode;
     image.depth_source = layout.depth_source;
     long long n = pixels();
-    image.rgba.assign(n, Vec4{0, 0, 0, 0});
+    image.rgba.resize(n);
     image.depth.assign(n, INFINITY);
+    if (layout.mode == Mode::alpha) {
+        std::memcpy(image.rgba.data(), data.data(), size_t(n) * sizeof(Vec4));
+        return image;
+    }
     if (layout.mode == Mode::mip) image.maximum.resize(2 * n);
     const float* d = data.data();
     for (long long i = 0; i < n; ++i, d += layout.floats_per_pixel) {

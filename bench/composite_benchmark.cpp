@@ -69,9 +69,10 @@ int composite_benchmark(int repeats, bool dense, bool half) {
             std::vector<double> times;
             CompositeStats stats;
             for (int i = 0; i < repeats + 2; ++i) {
+                LocalImage handed = image;  // composite takes its input over; copy it outside the timing
                 MPI_Barrier(MPI_COMM_WORLD);
                 double t = MPI_Wtime();
-                composite(MPI_COMM_WORLD, image, order, options, &stats);
+                composite(MPI_COMM_WORLD, std::move(handed), order, options, &stats);
                 double ms = (MPI_Wtime() - t) * 1e3;
                 MPI_Allreduce(MPI_IN_PLACE, &ms, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
                 if (i >= 2) times.push_back(ms);  // two warm-up frames

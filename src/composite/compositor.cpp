@@ -77,7 +77,7 @@ Region final_region(long long pixels, const std::vector<int>& rounds, int positi
 
 }  // namespace
 
-LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<int>& order,
+LocalImage composite(MPI_Comm comm, LocalImage mine, const std::vector<int>& order,
                      const CompositeOptions& options, CompositeStats* stats) {
     int rank = 0, size = 1;
     MPI_Comm_rank(comm, &rank);
@@ -86,7 +86,8 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
     if (options.display_rank < 0 || options.display_rank >= size) throw Error("composite: display rank outside the communicator");
     if (options.radix < 2) throw Error("composite: radix-k needs k >= 2");
     CompositeStats local;
-    PixelRecords records(mine);
+    const int width = mine.width, height = mine.height;
+    PixelRecords records(std::move(mine));
     const PixelLayout layout = records.layout;
     const long long pixels = records.pixels();
     Strategy strategy = options.strategy == Strategy::automatic ? choose_strategy(size, pixels) : options.strategy;
@@ -118,7 +119,7 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
             active = false;
         } else {
             receive_message(comm, partner, tag, message);
-            std::vector<float> back(records.data.size());
+            std::vector<float> back(size_t(pixels) * layout.floats_per_pixel);
             fill_empty(layout, back.data(), pixels);
             decode_pixels(message, layout, back.data(), 0, pixels);
             blend_behind(layout, records.at(0), back.data(), pixels);
@@ -194,22 +195,32 @@ LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<in
     LocalImage result;
     bool receives = options.to_all || rank == options.display_rank;
     // Every pixel of the final image lies in exactly one rank's region: no need to clear it first.
-    PixelRecords final_records;
-    final_records.layout = layout;
-    final_records.width = records.width;
-    final_records.height = records.height;
-    if (receives) final_records.data.resize(records.data.size());
+    // Alpha gathers straight into the result's RGBA; iso and mip through interleaved records.
+    std::vector<float> gathered;
+    float* into = nullptr;
+    if (receives) {
+        if (layout.mode == Mode::alpha) {
+            result.width = width;
+            result.height = height;
+            result.mode = Mode::alpha;
+            result.rgba.resize(size_t(pixels));
+            result.depth.assign(size_t(pixels), INFINITY);
+            into = reinterpret_cast<float*>(result.rgba.data());
+        } else {
+            gathered.resize(size_t(pixels) * r);
+            into = gathered.data();
+        }
+    }
     if (options.to_all) {
-        MPI_Allgatherv(send, send_count, MPI_FLOAT, final_records.data.data(), counts.data(), displacements.data(),
-                       MPI_FLOAT, comm);
+        MPI_Allgatherv(send, send_count, MPI_FLOAT, into, counts.data(), displacements.data(), MPI_FLOAT, comm);
         local.bytes_sent += (long long)send_count * 4 * (size - 1);
     } else {
-        MPI_Gatherv(send, send_count, MPI_FLOAT, final_records.data.data(), counts.data(), displacements.data(),
-                    MPI_FLOAT, options.display_rank, comm);
+        MPI_Gatherv(send, send_count, MPI_FLOAT, into, counts.data(), displacements.data(), MPI_FLOAT,
+                    options.display_rank, comm);
         if (rank != options.display_rank) local.bytes_sent += (long long)send_count * 4;
     }
     local.bytes_dense += (long long)send_count * 4 * (options.to_all ? size - 1 : (rank != options.display_rank));
-    if (receives) result = final_records.to_image();
+    if (receives && layout.mode != Mode::alpha) result = image_from_records(layout, width, height, gathered.data());
     local.gather_ms = ms_since(t1);
     if (stats) *stats = local;
     return result;

@@ -46,8 +46,9 @@ const char* strategy_name(Strategy strategy);
 Strategy choose_strategy(int ranks, long long pixels);
 
 // `order` lists all ranks of `comm` front to back. Every rank calls this with an image of the same
-// size and mode. Returns the composite on the display rank (on all with to_all), else an empty image.
-LocalImage composite(MPI_Comm comm, const LocalImage& mine, const std::vector<int>& order,
+// size and mode, which it hands over (alpha composites in its memory). Returns the composite on the
+// display rank (on all with to_all), else an empty image.
+LocalImage composite(MPI_Comm comm, LocalImage mine, const std::vector<int>& order,
                      const CompositeOptions& options, CompositeStats* stats = nullptr);
 
 }  // namespace iris

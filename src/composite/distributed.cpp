@@ -23,9 +23,10 @@ LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Deco
         options.global_range[s] = std::make_pair(low, high);
     }
     LocalImage mine = renderer.render(scene, options);
-    std::vector<int> order = visibility_order(grid, decomposition, make_camera_frame(scene.camera, mine.width, mine.height));
+    std::vector<int> order =
+        visibility_order(grid, decomposition, make_camera_frame(scene.camera, mine.width, mine.height));
     CompositeStats composite_stats;
-    LocalImage result = composite(comm, mine, order, composite_options, &composite_stats);
+    LocalImage result = composite(comm, std::move(mine), order, composite_options, &composite_stats);
     if (stats) {
         stats->render = renderer.timings();
         stats->render_max_ms = stats->render.raycast_ms;

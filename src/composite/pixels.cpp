@@ -60,15 +60,17 @@ void blend_behind(const PixelLayout& l, float* f, const float* b, long long coun
     }
 }
 
-PixelRecords::PixelRecords(const LocalImage& image)
+PixelRecords::PixelRecords(LocalImage&& image)
     : layout(pixel_layout(image.mode, image.depth_source)), width(image.width), height(image.height) {
     long long n = pixels();
-    data.resize(size_t(n) * layout.floats_per_pixel);
-    if (layout.mode == Mode::alpha) {  // premultiplied RGBA is already the record
-        std::memcpy(data.data(), image.rgba.data(), size_t(n) * sizeof(Vec4));
+    if (layout.mode == Mode::alpha) {  // premultiplied RGBA (four floats a pixel) is already the record
+        image_ = std::move(image);
+        base_ = reinterpret_cast<float*>(image_.rgba.data());
         return;
     }
-    float* d = data.data();
+    data_.resize(size_t(n) * layout.floats_per_pixel);
+    base_ = data_.data();
+    float* d = base_;
     for (long long i = 0; i < n; ++i, d += layout.floats_per_pixel) {
         if (layout.mode == Mode::mip) {
             d[0] = image.maximum[2 * i];
@@ -80,33 +82,34 @@ PixelRecords::PixelRecords(const LocalImage& image)
         d[1] = image.rgba[i].y;
         d[2] = image.rgba[i].z;
         d[3] = image.rgba[i].w;
-        if (layout.mode == Mode::iso) d[4] = image.depth[i];
+        d[4] = image.depth[i];
     }
 }
 
-LocalImage PixelRecords::to_image() const {
+LocalImage image_from_records(const PixelLayout& layout, int width, int height, const float* records) {
     LocalImage image;
     image.width = width;
     image.height = height;
     image.mode = layout.mode;
     image.depth_source = layout.depth_source;
-    long long n = pixels();
+    long long n = (long long)width * height;
     image.rgba.resize(n);
     image.depth.assign(n, INFINITY);
     if (layout.mode == Mode::alpha) {
-        std::memcpy(image.rgba.data(), data.data(), size_t(n) * sizeof(Vec4));
+        std::memcpy(image.rgba.data(), records, size_t(n) * sizeof(Vec4));
         return image;
     }
     if (layout.mode == Mode::mip) image.maximum.resize(2 * n);
-    const float* d = data.data();
+    const float* d = records;
     for (long long i = 0; i < n; ++i, d += layout.floats_per_pixel) {
         if (layout.mode == Mode::mip) {
+            image.rgba[i] = {0, 0, 0, 0};
             image.maximum[2 * i] = d[0];
             image.maximum[2 * i + 1] = d[1];
             image.depth[i] = d[2];
         } else {
             image.rgba[i] = {d[0], d[1], d[2], d[3]};
-            if (layout.mode == Mode::iso) image.depth[i] = d[4];
+            image.depth[i] = d[4];
         }
     }
     return image;

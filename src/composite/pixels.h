@@ -28,19 +28,27 @@ void fill_empty(const PixelLayout& layout, float* records, long long count);
 void blend_behind(const PixelLayout& layout, float* front, const float* back, long long count);
 bool is_active(const PixelLayout& layout, const float* record);
 
-// A whole image as records.
+// A whole image as records. In alpha mode the records are the image's own premultiplied RGBA
+// (no copy); iso and mip interleave their channels into `data`.
 struct PixelRecords {
     PixelLayout layout;
     int width = 0, height = 0;
-    std::vector<float> data;
 
-    PixelRecords() = default;
-    explicit PixelRecords(const LocalImage& image);
+    explicit PixelRecords(LocalImage&& image);
+    PixelRecords(const PixelRecords&) = delete;
+    PixelRecords& operator=(const PixelRecords&) = delete;
     long long pixels() const { return (long long)width * height; }
-    float* at(long long pixel) { return data.data() + size_t(pixel) * layout.floats_per_pixel; }
-    const float* at(long long pixel) const { return data.data() + size_t(pixel) * layout.floats_per_pixel; }
-    LocalImage to_image() const;
+    float* at(long long pixel) { return base_ + size_t(pixel) * layout.floats_per_pixel; }
+    const float* at(long long pixel) const { return base_ + size_t(pixel) * layout.floats_per_pixel; }
+
+private:
+    LocalImage image_;
+    std::vector<float> data_;
+    float* base_ = nullptr;
 };
+
+// An image of `layout`'s mode from records of all its pixels, x fastest.
+LocalImage image_from_records(const PixelLayout& layout, int width, int height, const float* records);
 
 // Appends the pixels [lo, hi), whose records start at `records`, to `out` in wire form and counts
 // the bytes in `stats`.

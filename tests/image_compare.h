@@ -2,32 +2,31 @@
 #pragma once
 
 #include <cmath>
+#include <vector>
 
 #include "render/image.h"
 
 namespace iris::test {
 
-inline float max_difference(const LocalImage& a, const LocalImage& b) {
-    if (a.rgba.size() != b.rgba.size()) return INFINITY;
+inline float channel_difference(const Vec4& a, const Vec4& b) {
+    return std::fmax(std::fmax(std::fabs(a.x - b.x), std::fabs(a.y - b.y)),
+                     std::fmax(std::fabs(a.z - b.z), std::fabs(a.w - b.w)));
+}
+
+inline float channel_difference(const Vec3& a, const Vec3& b) {
+    return std::fmax(std::fabs(a.x - b.x), std::fmax(std::fabs(a.y - b.y), std::fabs(a.z - b.z)));
+}
+
+template <typename Pixel>
+float max_difference(const std::vector<Pixel>& a, const std::vector<Pixel>& b) {
+    if (a.size() != b.size()) return INFINITY;
     float d = 0;
-    for (size_t i = 0; i < a.rgba.size(); ++i) {
-        d = std::fmax(d, std::fabs(a.rgba[i].x - b.rgba[i].x));
-        d = std::fmax(d, std::fabs(a.rgba[i].y - b.rgba[i].y));
-        d = std::fmax(d, std::fabs(a.rgba[i].z - b.rgba[i].z));
-        d = std::fmax(d, std::fabs(a.rgba[i].w - b.rgba[i].w));
-    }
+    for (size_t i = 0; i < a.size(); ++i) d = std::fmax(d, channel_difference(a[i], b[i]));
     return d;
 }
 
-inline float max_difference(const RgbImage& a, const RgbImage& b) {
-    if (a.pixels.size() != b.pixels.size()) return INFINITY;
-    float d = 0;
-    for (size_t i = 0; i < a.pixels.size(); ++i) {
-        d = std::fmax(d, std::fabs(a.pixels[i].x - b.pixels[i].x));
-        d = std::fmax(d, std::fabs(a.pixels[i].y - b.pixels[i].y));
-        d = std::fmax(d, std::fabs(a.pixels[i].z - b.pixels[i].z));
-    }
-    return d;
-}
+// RGBA of local images (premultiplied, alpha included); RGB of finished frames.
+inline float max_difference(const LocalImage& a, const LocalImage& b) { return max_difference(a.rgba, b.rgba); }
+inline float max_difference(const RgbImage& a, const RgbImage& b) { return max_difference(a.pixels, b.pixels); }
 
 }  // namespace iris::test

@@ -96,7 +96,7 @@ LocalImage image_from_records(const PixelLayout& layout, int width, int height, 
     image.rgba.resize(n);
     image.depth.assign(n, INFINITY);
     if (layout.mode == Mode::alpha) {
-        std::memcpy(image.rgba.data(), records, size_t(n) * sizeof(Vec4));
+        std::memcpy(static_cast<void*>(image.rgba.data()), records, size_t(n) * sizeof(Vec4));
         return image;
     }
     if (layout.mode == Mode::mip) image.maximum.resize(2 * n);

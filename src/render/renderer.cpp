@@ -350,7 +350,7 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
         }
     }
 
-    BlockLayout layout = block_layout(brick_, kBlockSize);
+    const BlockLayout& layout = prepared[0]->layout;  // every source's blocks share the brick's layout
     p.block_count = layout.count;
     if (p.skipping && p.mode != Mode::mip) {
         Buffer<uint8_t>& flags = reuse(block_flags_, std::max<long long>(layout.total(), 1));

@@ -143,7 +143,9 @@ TEST(Bricks, GuardsFollowTheScene) {
         LocalImage parts = render_serial(backend(), grid, Decomposition{{2, 2, 2}}, load, scene, options);
         EXPECT_LT(max_difference(finish_image(parts, scene), finish_image(whole, scene)), 1e-5f) << v.name;
         for (size_t i = 0; i < whole.depth.size(); ++i)
-            if (std::isfinite(whole.depth[i])) ASSERT_NEAR(parts.depth[i], whole.depth[i], 1e-3f) << v.name;
+            if (std::isfinite(whole.depth[i])) {
+                ASSERT_NEAR(parts.depth[i], whole.depth[i], 1e-3f) << v.name;
+            }
     }
 }
 

@@ -16,7 +16,7 @@ namespace {
 
 const char* kUsage = R"(usage: iris-bench render [--set 7.1|7.2|target|all|smoke] [--repeat N]
                          [--backend cpu|cuda] [--sampling auto|direct|derived|texture] [--options-too]
-       mpirun -np P iris-bench composite [--repeat N] [--dense] [--float16]
+       mpirun -np P iris-bench composite [--repeat N] [--dense] [--float16] [--resident [--backend B]]
 Times the ray caster on built-in laser-wakefield-like data made on the device, in the thesis's
 chapter 7 view (an oblique bird's-eye view filling the screen, Red-Green, default opacity):
   7.1     image sizes 512x512 .. 3840x2160 on a 64x128x128 brick, J (nearest) and E (trilinear)
@@ -26,7 +26,9 @@ chapter 7 view (an oblique bird's-eye view filling the screen, Red-Green, defaul
           empty-space skipping
 Prints median, min and max ms per frame over N frames (default 20) after 3 warm-up frames.
 composite times direct-send, binary-swap and radix-k (k=4) on 1024x1024, 1600x1200, 1920x1080 and
-4096x4096 RGBA float images (sparse brick rectangles unless --dense) and the bytes each rank sends.)";
+4096x4096 RGBA float images (sparse brick rectangles unless --dense) and the bytes each rank sends;
+--resident composites the images where they lie (the GPU's memory with --backend cuda, the default
+when a GPU is present).)";
 
 int run(int argc, char** argv) {
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
@@ -36,7 +38,7 @@ int run(int argc, char** argv) {
     std::string command = argv[1];
     if (command != "render" && command != "composite")
         throw Error("unknown benchmark '" + command + "' (expected render or composite)");
-    bool dense = false, half = false;
+    bool dense = false, half = false, resident = false;
     std::string set = "all", sampling = "auto", backend_text;
     int repeat = 20;
     bool options_too = false;
@@ -52,6 +54,7 @@ int run(int argc, char** argv) {
         else if (flag == "--options-too") options_too = true;
         else if (flag == "--dense") dense = true;
         else if (flag == "--float16") half = true;
+        else if (flag == "--resident") resident = true;
         else if (flag == "--repeat") {
             std::string v = value();
             char* end = nullptr;
@@ -65,8 +68,8 @@ int run(int argc, char** argv) {
             throw Error("unknown option '" + flag + "' (see --help)");
         }
     }
-    if (command == "composite") return composite_benchmark(repeat, dense, half);
     Backend backend = backend_text.empty() ? (cuda_available() ? Backend::cuda : Backend::cpu) : parse_backend(backend_text);
+    if (command == "composite") return composite_benchmark(repeat, dense, half, resident, backend);
     return render_benchmark(backend, set, repeat, sampling, options_too);
 }
 

@@ -10,9 +10,11 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "composite/compositor.h"
+#include "composite/resident.h"
 #include "core/error.h"
 
 namespace iris {
@@ -44,7 +46,7 @@ LocalImage sub_image(int width, int height, int rank, int size, bool dense) {
 
 }  // namespace
 
-int composite_benchmark(int repeats, bool dense, bool half) {
+int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backend backend) {
     int rank = 0, size = 1;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -53,13 +55,16 @@ int composite_benchmark(int repeats, bool dense, bool half) {
     const int sizes[][2] = {{1024, 1024}, {1600, 1200}, {1920, 1080}, {4096, 4096}};
     const Strategy strategies[] = {Strategy::direct_send, Strategy::binary_swap, Strategy::radix_k};
     if (rank == 0) {
-        std::printf("# iris-bench composite: %d ranks, %s images, %s colour, %d repeats (median, min, max of the slowest rank)\n",
-                    size, dense ? "dense" : "sparse (brick rectangles)", half ? "float16" : "float32", repeats);
+        std::printf("# iris-bench composite: %d ranks, %s images, %s colour, %s, %d repeats (median, min, max of the slowest rank)\n",
+                    size, dense ? "dense" : "sparse (brick rectangles)", half ? "float16" : "float32",
+                    resident ? (std::string("resident on ") + device_name(backend)).c_str() : "host", repeats);
         std::printf("%-12s %-10s %9s %9s %9s %14s %14s %14s\n", "strategy", "image", "median_ms", "min_ms", "max_ms",
                     "sent_B/rank", "dense_B/rank", "2(1-1/p)WH16");
     }
+    ResidentCompositor compositor(resident ? backend : Backend::cpu);
     for (auto& wh : sizes) {
         LocalImage image = sub_image(wh[0], wh[1], rank, size, dense);
+        Buffer<Vec4> rgba(resident ? backend : Backend::cpu, resident ? image.rgba.size() : 0);
         for (Strategy strategy : strategies) {
             CompositeOptions options;
             options.strategy = strategy;
@@ -69,10 +74,20 @@ int composite_benchmark(int repeats, bool dense, bool half) {
             std::vector<double> times;
             CompositeStats stats;
             for (int i = 0; i < repeats + 2; ++i) {
-                LocalImage handed = image;  // composite takes its input over; copy it outside the timing
+                // Both compositors take their input over (alpha blends in place): copy it outside the timing.
+                LocalImage handed;
+                ResidentImage on_device;
+                if (resident) {
+                    rgba.upload(image.rgba.data(), image.rgba.size());
+                    on_device = {backend, image.width, image.height, Mode::alpha, 0, rgba.data(), nullptr, nullptr};
+                } else {
+                    handed = image;
+                }
+                synchronize(backend);
                 MPI_Barrier(MPI_COMM_WORLD);
                 double t = MPI_Wtime();
-                composite(MPI_COMM_WORLD, std::move(handed), order, options, &stats);
+                if (resident) compositor.composite(MPI_COMM_WORLD, on_device, order, options, &stats);
+                else composite(MPI_COMM_WORLD, std::move(handed), order, options, &stats);
                 double ms = (MPI_Wtime() - t) * 1e3;
                 MPI_Allreduce(MPI_IN_PLACE, &ms, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
                 if (i >= 2) times.push_back(ms);  // two warm-up frames

@@ -1,10 +1,13 @@
 // iris-bench composite: run under mpirun; see composite_benchmark.cpp.
 #pragma once
 
+#include "exec/device.h"
+
 namespace iris {
 
 // Times each compositing strategy for 1024^2, 1600x1200, 1920x1080 and 4096^2 RGBA float images and
 // prints, on rank 0, ms per frame and bytes sent per rank against 2(1-1/p)*W*H*16.
-int composite_benchmark(int repeats, bool dense, bool half);
+// With `resident`, the images lie in `backend` memory and the GPU-resident compositor blends them there.
+int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backend backend);
 
 }  // namespace iris

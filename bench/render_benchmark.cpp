@@ -168,6 +168,9 @@ int render_benchmark(Backend backend, const std::string& which, int repeats, con
             list.push_back(target);
             list.back().table = "target/free-registers";
             list.back().blocks_per_sm = 0;
+            list.push_back(target);
+            list.back().table = "target/8-blocks";
+            list.back().blocks_per_sm = 8;
             for (bool skip : {true, false}) {
                 list.push_back(target);
                 list.back().table = skip ? "sparse" : "sparse-noskip";

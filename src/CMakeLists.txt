@@ -17,5 +17,6 @@ iris_kernel_sources(io/synthetic.cpp)
 target_link_libraries(iris_io PUBLIC iris_exec PRIVATE PNG::PNG)
 
 add_library(iris_composite STATIC composite/decomposition.cpp composite/serial.cpp composite/compositor.cpp
-  composite/pixels.cpp composite/distributed.cpp)
+  composite/pixels.cpp composite/distributed.cpp composite/resident.cpp)
+iris_kernel_sources(composite/resident.cpp)
 target_link_libraries(iris_composite PUBLIC iris_render MPI::MPI_CXX)

@@ -25,4 +25,11 @@ foreach(spec "1|1 1 1" "2|2 1 1 1 2 1 1 1 2" "3|3 1 1" "4|2 2 1 2 1 2 1 2 2" "5|
     ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
 endforeach()
 
+# The same compositing with the bricks rendered and blended on the GPU (all ranks share the device).
+# mpirun is looked up on PATH when the test runs, so that the GPU machine's carried OpenMPI is used.
+add_test(NAME gpu_mpi_composite_4
+         COMMAND mpirun --oversubscribe -np 4 $<TARGET_FILE:iris_mpi_tests> 2 2 1 1 2 2)
+set_tests_properties(gpu_mpi_composite_4 PROPERTIES LABELS "gpu;mpi" SKIP_RETURN_CODE 77
+  ENVIRONMENT "IRIS_TEST_BACKEND=cuda;OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
+
 add_subdirectory(cli)

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "composite/engine.h"
 #include "composite/pixels.h"
 #include "core/error.h"
 
@@ -36,194 +37,57 @@ Strategy choose_strategy(int ranks, long long pixels) {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+// Records in host memory: the image's own (alpha) or interleaved; messages in host vectors.
+class HostStore {
+public:
+    HostStore(LocalImage&& image, const CompositeOptions& options) : records_(std::move(image)), options_(options) {}
+    PixelLayout layout() const { return records_.layout; }
+    long long pixels() const { return records_.pixels(); }
 
-// Round sizes whose product is `n`: prime factors, merged while the product stays within `k`.
-std::vector<int> factor_rounds(int n, int k) {
-    std::vector<int> primes;
-    for (int p = 2; n > 1; ++p)
-        while (n % p == 0) {
-            primes.push_back(p);
-            n /= p;
-        }
-    std::vector<int> rounds;
-    for (int p : primes) {
-        if (!rounds.empty() && rounds.back() * p <= k) rounds.back() *= p;
-        else rounds.push_back(p);
+    engine::Span encode(engine::Region part, int slot, CompositeStats& stats) {
+        if (int(outgoing_.size()) <= slot) outgoing_.resize(slot + 1);
+        encode_pixels(records_.layout, records_.at(part.lo), part.lo, part.hi, options_, outgoing_[slot], stats);
+        return {outgoing_[slot].data(), outgoing_[slot].size()};
     }
-    return rounds;
-}
+    void receive(MPI_Comm comm, int source, int tag) { receive_message(comm, source, tag, message_); }
+    void blend_received_into_records(engine::Region part) {
+        blend_behind(records_.layout, records_.at(part.lo), decoded(part), part.hi - part.lo);
+    }
+    void accumulate_begin(engine::Region keep) {
+        accumulated_.resize(size_t(keep.hi - keep.lo) * records_.layout.floats_per_pixel);
+        fill_empty(records_.layout, accumulated_.data(), keep.hi - keep.lo);
+    }
+    void accumulate_records(engine::Region keep) {
+        blend_behind(records_.layout, accumulated_.data(), records_.at(keep.lo), keep.hi - keep.lo);
+    }
+    void accumulate_received(engine::Region keep) {
+        blend_behind(records_.layout, accumulated_.data(), decoded(keep), keep.hi - keep.lo);
+    }
+    void accumulate_end(engine::Region keep) { std::copy(accumulated_.begin(), accumulated_.end(), records_.at(keep.lo)); }
+    const float* records_on_host(engine::Region r) { return records_.at(r.lo); }
 
-struct Region {
-    long long lo = 0, hi = 0;
+private:
+    // The held message as dense records of `part`.
+    const float* decoded(engine::Region part) {
+        incoming_.resize(size_t(part.hi - part.lo) * records_.layout.floats_per_pixel);
+        fill_empty(records_.layout, incoming_.data(), part.hi - part.lo);
+        decode_pixels(message_, records_.layout, incoming_.data(), part.lo, part.hi);
+        return incoming_.data();
+    }
+    PixelRecords records_;
+    CompositeOptions options_;
+    std::vector<std::vector<uint8_t>> outgoing_;
+    std::vector<uint8_t> message_;
+    std::vector<float> accumulated_, incoming_;
 };
-
-Region part_of(Region r, int parts, int index) {
-    long long n = r.hi - r.lo;
-    return {r.lo + n * index / parts, r.lo + n * (index + 1) / parts};
-}
-
-// The region a virtual position ends with after all rounds.
-Region final_region(long long pixels, const std::vector<int>& rounds, int position) {
-    Region r{0, pixels};
-    int stride = 1;
-    for (int f : rounds) {
-        r = part_of(r, f, (position / stride) % f);
-        stride *= f;
-    }
-    return r;
-}
 
 }  // namespace
 
 LocalImage composite(MPI_Comm comm, LocalImage mine, const std::vector<int>& order,
                      const CompositeOptions& options, CompositeStats* stats) {
-    int rank = 0, size = 1;
-    MPI_Comm_rank(comm, &rank);
-    MPI_Comm_size(comm, &size);
-    if (int(order.size()) != size) throw Error("composite: the visibility order must list every rank once");
-    if (options.display_rank < 0 || options.display_rank >= size) throw Error("composite: display rank outside the communicator");
-    if (options.radix < 2) throw Error("composite: radix-k needs k >= 2");
-    CompositeStats local;
     const int width = mine.width, height = mine.height;
-    PixelRecords records(std::move(mine));
-    const PixelLayout layout = records.layout;
-    const long long pixels = records.pixels();
-    Strategy strategy = options.strategy == Strategy::automatic ? choose_strategy(size, pixels) : options.strategy;
-    local.strategy = strategy;
-
-    int position = int(std::find(order.begin(), order.end(), rank) - order.begin());
-    if (position == size) throw Error("composite: this rank is missing from the visibility order");
-
-    // Binary-swap folds pairs of neighbours (2i, 2i+1) until a power of two remains: the back one of
-    // each pair hands its whole image to the front one and then waits for the gather.
-    int virtual_count = size, folded = 0;
-    if (strategy == Strategy::binary_swap) {
-        int power = 1;
-        while (power * 2 <= size) power *= 2;
-        folded = size - power;
-        virtual_count = power;
-    }
-    auto virtual_of = [&](int pos) { return pos < 2 * folded ? pos / 2 : pos - folded; };
-    auto first_position_of = [&](int v) { return v < folded ? 2 * v : v + folded; };
-    auto t0 = Clock::now();
-    const int tag = 7301;
-    bool active = true;
-    if (folded && position < 2 * folded) {
-        int partner = order[position ^ 1];
-        std::vector<uint8_t> message;
-        if (position & 1) {
-            encode_pixels(layout, records.at(0), 0, pixels, options, message, local);
-            MPI_Send(message.data(), int(message.size()), MPI_BYTE, partner, tag, comm);
-            active = false;
-        } else {
-            receive_message(comm, partner, tag, message);
-            std::vector<float> back(size_t(pixels) * layout.floats_per_pixel);
-            fill_empty(layout, back.data(), pixels);
-            decode_pixels(message, layout, back.data(), 0, pixels);
-            blend_behind(layout, records.at(0), back.data(), pixels);
-        }
-    }
-
-    std::vector<int> rounds;
-    if (strategy == Strategy::direct_send) rounds = {virtual_count};
-    else if (strategy == Strategy::binary_swap) rounds = std::vector<int>(size_t(std::log2(double(virtual_count)) + 0.5), 2);
-    else rounds = factor_rounds(virtual_count, options.radix);
-    if (virtual_count == 1) rounds.clear();
-    local.rounds = rounds;
-
-    int me = virtual_of(position);
-    Region region{0, pixels};
-    if (active && !rounds.empty()) {
-        // Scratch for the part a rank keeps, sized for the first (largest) round and reused.
-        const int r = layout.floats_per_pixel;
-        std::vector<float> accumulated, incoming;
-        std::vector<uint8_t> message;
-        int stride = 1;
-        for (size_t round = 0; round < rounds.size(); ++round) {
-            int f = rounds[round];
-            int digit = (me / stride) % f;
-            std::vector<std::vector<uint8_t>> outgoing(f);
-            std::vector<MPI_Request> requests;
-            for (int j = 0; j < f; ++j) {
-                if (j == digit) continue;
-                int peer = order[first_position_of(me + (j - digit) * stride)];
-                Region part = part_of(region, f, j);
-                encode_pixels(layout, records.at(part.lo), part.lo, part.hi, options, outgoing[j], local);
-                requests.emplace_back();
-                MPI_Isend(outgoing[j].data(), int(outgoing[j].size()), MPI_BYTE, peer, tag + 1 + int(round), comm,
-                          &requests.back());
-            }
-            Region keep = part_of(region, f, digit);
-            long long count = keep.hi - keep.lo;
-            accumulated.resize(size_t(count) * r);
-            incoming.resize(size_t(count) * r);
-            // Blend front to back: the parts of group members 0 .. f-1 in visibility order.
-            fill_empty(layout, accumulated.data(), count);
-            for (int j = 0; j < f; ++j) {
-                if (j == digit) {
-                    blend_behind(layout, accumulated.data(), records.at(keep.lo), count);
-                    continue;
-                }
-                int peer = order[first_position_of(me + (j - digit) * stride)];
-                receive_message(comm, peer, tag + 1 + int(round), message);
-                fill_empty(layout, incoming.data(), count);
-                decode_pixels(message, layout, incoming.data(), keep.lo, keep.hi);
-                blend_behind(layout, accumulated.data(), incoming.data(), count);
-            }
-            std::copy(accumulated.begin(), accumulated.end(), records.at(keep.lo));
-            MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
-            region = keep;
-            stride *= f;
-        }
-    }
-    local.exchange_ms = ms_since(t0);
-
-    // Gather the regions (dense float32 records) on the display rank, or everywhere.
-    auto t1 = Clock::now();
-    const int r = layout.floats_per_pixel;
-    std::vector<int> counts(size, 0), displacements(size, 0);
-    for (int v = 0; v < virtual_count; ++v) {
-        Region g = final_region(pixels, rounds, v);
-        int owner = order[first_position_of(v)];
-        counts[owner] = int((g.hi - g.lo) * r);
-        displacements[owner] = int(g.lo * r);
-    }
-    const float* send = records.at(region.lo);
-    int send_count = active ? int((region.hi - region.lo) * r) : 0;
-    LocalImage result;
-    bool receives = options.to_all || rank == options.display_rank;
-    // Every pixel of the final image lies in exactly one rank's region: no need to clear it first.
-    // Alpha gathers straight into the result's RGBA; iso and mip through interleaved records.
-    std::vector<float> gathered;
-    float* into = nullptr;
-    if (receives) {
-        if (layout.mode == Mode::alpha) {
-            result.width = width;
-            result.height = height;
-            result.mode = Mode::alpha;
-            result.rgba.resize(size_t(pixels));
-            result.depth.assign(size_t(pixels), INFINITY);
-            into = reinterpret_cast<float*>(result.rgba.data());
-        } else {
-            gathered.resize(size_t(pixels) * r);
-            into = gathered.data();
-        }
-    }
-    if (options.to_all) {
-        MPI_Allgatherv(send, send_count, MPI_FLOAT, into, counts.data(), displacements.data(), MPI_FLOAT, comm);
-        local.bytes_sent += (long long)send_count * 4 * (size - 1);
-    } else {
-        MPI_Gatherv(send, send_count, MPI_FLOAT, into, counts.data(), displacements.data(), MPI_FLOAT,
-                    options.display_rank, comm);
-        if (rank != options.display_rank) local.bytes_sent += (long long)send_count * 4;
-    }
-    local.bytes_dense += (long long)send_count * 4 * (options.to_all ? size - 1 : (rank != options.display_rank));
-    if (receives && layout.mode != Mode::alpha) result = image_from_records(layout, width, height, gathered.data());
-    local.gather_ms = ms_since(t1);
-    if (stats) *stats = local;
-    return result;
+    HostStore store(std::move(mine), options);
+    return engine::run(comm, store, width, height, order, options, stats);
 }
 
 }  // namespace iris

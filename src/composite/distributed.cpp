@@ -8,7 +8,7 @@ namespace iris {
 
 LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Decomposition decomposition,
                               const Scene& scene, RenderOptions options, const CompositeOptions& composite_options,
-                              FrameStats* stats) {
+                              FrameStats* stats, ResidentCompositor* resident) {
     int size = 1;
     MPI_Comm_size(comm, &size);
     if (size != decomposition.count())
@@ -22,11 +22,18 @@ LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Deco
         MPI_Allreduce(MPI_IN_PLACE, &high, 1, MPI_FLOAT, MPI_MAX, comm);
         options.global_range[s] = std::make_pair(low, high);
     }
-    LocalImage mine = renderer.render(scene, options);
-    std::vector<int> order =
-        visibility_order(grid, decomposition, make_camera_frame(scene.camera, mine.width, mine.height));
     CompositeStats composite_stats;
-    LocalImage result = composite(comm, std::move(mine), order, composite_options, &composite_stats);
+    LocalImage result;
+    if (resident) {
+        if (resident->backend() != renderer.backend()) throw Error("composite: the resident compositor's backend differs from the renderer's");
+        ResidentImage mine = renderer.render_resident(scene, options);
+        std::vector<int> order = visibility_order(grid, decomposition, make_camera_frame(scene.camera, mine.width, mine.height));
+        result = resident->composite(comm, mine, order, composite_options, &composite_stats);
+    } else {
+        LocalImage mine = renderer.render(scene, options);
+        std::vector<int> order = visibility_order(grid, decomposition, make_camera_frame(scene.camera, mine.width, mine.height));
+        result = composite(comm, std::move(mine), order, composite_options, &composite_stats);
+    }
     if (stats) {
         stats->render = renderer.timings();
         stats->render_max_ms = stats->render.raycast_ms;

@@ -6,6 +6,7 @@
 
 #include "composite/compositor.h"
 #include "composite/decomposition.h"
+#include "composite/resident.h"
 #include "render/renderer.h"
 
 namespace iris {
@@ -17,9 +18,11 @@ struct FrameStats {
 };
 
 // Collective over `comm`, whose size must equal the decomposition's brick count; rank r renders
-// brick r (its renderer's domain). Returns the composite on the display rank (or all).
+// brick r (its renderer's domain). Returns the composite on the display rank (or all). With a
+// `resident` compositor (of the renderer's backend) the images are composited where they were
+// rendered (on the GPU for CUDA); without, on the host.
 LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Decomposition decomposition,
                               const Scene& scene, RenderOptions options, const CompositeOptions& composite_options,
-                              FrameStats* stats = nullptr);
+                              FrameStats* stats = nullptr, ResidentCompositor* resident = nullptr);
 
 }  // namespace iris

@@ -24,40 +24,14 @@ PixelLayout pixel_layout(Mode mode, int depth_source) {
 }
 
 void fill_empty(const PixelLayout& l, float* d, long long count) {
-    for (long long i = 0; i < count; ++i, d += l.floats_per_pixel) {
-        if (l.mode == Mode::mip) {
-            d[0] = d[1] = -1.0f;
-            d[2] = INFINITY;
-        } else {
-            d[0] = d[1] = d[2] = d[3] = 0.0f;
-            if (l.mode == Mode::iso) d[4] = INFINITY;
-        }
-    }
+    for (long long i = 0; i < count; ++i, d += l.floats_per_pixel) record_empty(l, d);
 }
 
-bool is_active(const PixelLayout& l, const float* d) {
-    if (l.mode == Mode::mip) return d[0] >= 0 || d[1] >= 0;
-    if (l.mode == Mode::iso) return std::isfinite(d[4]);
-    return d[3] != 0 || d[0] != 0 || d[1] != 0 || d[2] != 0;
-}
+bool is_active(const PixelLayout& l, const float* d) { return record_active(l, d); }
 
 void blend_behind(const PixelLayout& l, float* f, const float* b, long long count) {
     const int r = l.floats_per_pixel;
-    for (long long i = 0; i < count; ++i, f += r, b += r) {
-        if (l.mode == Mode::alpha) {
-            float t = 1.0f - f[3];
-            for (int c = 0; c < 4; ++c) f[c] += b[c] * t;
-        } else if (l.mode == Mode::iso) {
-            if (b[4] < f[4])
-                for (int c = 0; c < 5; ++c) f[c] = b[c];
-        } else {
-            for (int s = 0; s < 2; ++s)
-                if (b[s] > f[s]) {
-                    f[s] = b[s];
-                    if (s == l.depth_source) f[2] = b[2];
-                }
-        }
-    }
+    for (long long i = 0; i < count; ++i, f += r, b += r) record_blend_behind(l, f, b);
 }
 
 PixelRecords::PixelRecords(LocalImage&& image)
@@ -115,58 +89,7 @@ LocalImage image_from_records(const PixelLayout& layout, int width, int height, 
     return image;
 }
 
-// IEEE 754 binary16, round to nearest even; values here are colours in [0, 1].
-uint16_t float_to_half(float value) {
-    uint32_t bits;
-    std::memcpy(&bits, &value, 4);
-    uint32_t sign = (bits >> 16) & 0x8000u;
-    int exponent = int((bits >> 23) & 0xff) - 127 + 15;
-    uint32_t mantissa = bits & 0x7fffffu;
-    if (((bits >> 23) & 0xff) == 0xff) return uint16_t(sign | 0x7c00u | (mantissa ? 0x200u : 0));
-    if (exponent >= 31) return uint16_t(sign | 0x7c00u);
-    if (exponent <= 0) {
-        if (exponent < -10) return uint16_t(sign);
-        mantissa |= 0x800000u;
-        int shift = 14 - exponent;
-        uint32_t half = mantissa >> shift, rest = mantissa & ((1u << shift) - 1), midway = 1u << (shift - 1);
-        if (rest > midway || (rest == midway && (half & 1))) ++half;
-        return uint16_t(sign | half);
-    }
-    uint32_t half = sign | (uint32_t(exponent) << 10) | (mantissa >> 13), rest = mantissa & 0x1fffu;
-    if (rest > 0x1000u || (rest == 0x1000u && (half & 1))) ++half;
-    return uint16_t(half);
-}
-
-float half_to_float(uint16_t h) {
-    uint32_t sign = uint32_t(h & 0x8000u) << 16, exponent = (h >> 10) & 0x1f, mantissa = h & 0x3ffu, bits;
-    if (exponent == 0) {
-        if (mantissa == 0) {
-            bits = sign;
-        } else {
-            int e = -1;
-            do {
-                ++e;
-                mantissa <<= 1;
-            } while (!(mantissa & 0x400u));
-            bits = sign | uint32_t(127 - 15 - e) << 23 | (mantissa & 0x3ffu) << 13;
-        }
-    } else if (exponent == 31) {
-        bits = sign | 0x7f800000u | mantissa << 13;
-    } else {
-        bits = sign | (exponent + 127 - 15) << 23 | mantissa << 13;
-    }
-    float f;
-    std::memcpy(&f, &bits, 4);
-    return f;
-}
-
 namespace {
-
-struct Header {
-    int64_t lo, hi;
-    int32_t runs;
-    uint8_t half, reserved[3];
-};
 
 template <typename T>
 void put(std::vector<uint8_t>& out, const T& value) {
@@ -175,14 +98,6 @@ void put(std::vector<uint8_t>& out, const T& value) {
     std::memcpy(out.data() + at, &value, sizeof(T));
 }
 
-template <typename T>
-T take(const std::vector<uint8_t>& in, size_t& at) {
-    if (at + sizeof(T) > in.size()) throw Error("compositor: truncated pixel message");
-    T value;
-    std::memcpy(&value, in.data() + at, sizeof(T));
-    at += sizeof(T);
-    return value;
-}
 
 }  // namespace
 
@@ -205,14 +120,14 @@ void encode_pixels(const PixelLayout& layout, const float* records, long long lo
     bool half = options.format == PixelFormat::float16 && layout.colour_channels > 0;
     long long active_pixels = 0;
     for (auto& run : runs) active_pixels += run.second;
-    out.reserve(sizeof(Header) + runs.size() * 8 + size_t(active_pixels) * r * 4);
-    put(out, Header{lo, hi, int32_t(runs.size()), uint8_t(half), {0, 0, 0}});
+    out.reserve(sizeof(WireHeader) + runs.size() * 8 + size_t(active_pixels) * wire_pixel_bytes(layout, half));
+    put(out, WireHeader{lo, hi, int32_t(runs.size()), uint8_t(half), {0, 0, 0}});
     for (auto& run : runs) {
         put(out, run.first);
         put(out, run.second);
     }
     size_t at = out.size();
-    out.resize(at + size_t(active_pixels) * r * (half ? 2 : 4) + (half ? size_t(active_pixels) * (r - layout.colour_channels) * 2 : 0));
+    out.resize(at + size_t(active_pixels) * wire_pixel_bytes(layout, half));
     uint8_t* write = out.data() + at;
     for (auto& run : runs) {
         const float* d = records + size_t(run.first) * r;
@@ -221,51 +136,52 @@ void encode_pixels(const PixelLayout& layout, const float* records, long long lo
             write += size_t(run.second) * r * 4;
             continue;
         }
-        for (long long i = 0; i < run.second; ++i, d += r)
-            for (int c = 0; c < r; ++c) {
-                if (c < layout.colour_channels) {
-                    uint16_t h = float_to_half(d[c]);
-                    std::memcpy(write, &h, 2);
-                    write += 2;
-                } else {
-                    std::memcpy(write, &d[c], 4);
-                    write += 4;
-                }
-            }
+        const int bytes = wire_pixel_bytes(layout, true);
+        for (long long i = 0; i < run.second; ++i, d += r, write += bytes) write_wire_pixel(layout, true, d, write);
     }
     out.resize(size_t(write - out.data()));
     stats.bytes_sent += (long long)out.size();
     stats.bytes_dense += (hi - lo) * r * 4;
 }
 
+std::vector<std::pair<int32_t, int32_t>> read_wire_runs(const uint8_t* message, size_t size, const PixelLayout& layout,
+                                                         long long lo, long long hi, WireHeader& h) {
+    if (size < sizeof(WireHeader)) throw Error("compositor: truncated pixel message");
+    std::memcpy(&h, message, sizeof h);
+    if (h.lo != lo || h.hi != hi || h.runs < 0 || h.runs > hi - lo || h.half > 1)
+        throw Error("compositor: a pixel message for another region");
+    if (size < sizeof(WireHeader) + size_t(h.runs) * 8) throw Error("compositor: truncated pixel message");
+    std::vector<std::pair<int32_t, int32_t>> runs(h.runs);
+    long long pixels = 0, end = 0;
+    for (int i = 0; i < h.runs; ++i) {
+        std::memcpy(&runs[i].first, message + sizeof(WireHeader) + 8 * size_t(i), 4);
+        std::memcpy(&runs[i].second, message + sizeof(WireHeader) + 8 * size_t(i) + 4, 4);
+        if (runs[i].first < end || runs[i].second < 0 || lo + runs[i].first + runs[i].second > hi)
+            throw Error("compositor: a pixel run outside its region");
+        end = runs[i].first + runs[i].second;
+        pixels += runs[i].second;
+    }
+    size_t expected = sizeof(WireHeader) + size_t(h.runs) * 8 + size_t(pixels) * wire_pixel_bytes(layout, h.half);
+    if (size < expected) throw Error("compositor: truncated pixel message");
+    if (size > expected) throw Error("compositor: trailing bytes in a pixel message");
+    return runs;
+}
+
 void decode_pixels(const std::vector<uint8_t>& message, const PixelLayout& layout, float* records, long long lo,
                    long long hi) {
-    size_t at = 0;
-    Header h = take<Header>(message, at);
-    if (h.lo != lo || h.hi != hi || h.runs < 0 || h.runs > hi - lo)
-        throw Error("compositor: a pixel message for another region");
-    std::vector<std::pair<int32_t, int32_t>> runs(h.runs);
-    for (auto& run : runs) {
-        run.first = take<int32_t>(message, at);
-        run.second = take<int32_t>(message, at);
-        if (run.first < 0 || run.second < 0 || lo + run.first + run.second > hi)
-            throw Error("compositor: a pixel run outside its region");
-    }
-    const int r = layout.floats_per_pixel;
+    WireHeader h;
+    auto runs = read_wire_runs(message.data(), message.size(), layout, lo, hi, h);
+    const int r = layout.floats_per_pixel, bytes = wire_pixel_bytes(layout, h.half);
+    const uint8_t* read = message.data() + sizeof(WireHeader) + runs.size() * 8;
     for (auto& run : runs) {
         float* d = records + size_t(run.first) * r;
         if (!h.half) {
-            size_t bytes = size_t(run.second) * r * 4;
-            if (at + bytes > message.size()) throw Error("compositor: truncated pixel message");
-            std::memcpy(d, message.data() + at, bytes);
-            at += bytes;
+            std::memcpy(d, read, size_t(run.second) * bytes);
+            read += size_t(run.second) * bytes;
             continue;
         }
-        for (long long i = 0; i < run.second; ++i, d += r)
-            for (int c = 0; c < r; ++c)
-                d[c] = c < layout.colour_channels ? half_to_float(take<uint16_t>(message, at)) : take<float>(message, at);
+        for (long long i = 0; i < run.second; ++i, d += r, read += bytes) read_wire_pixel(layout, true, read, d);
     }
-    if (at != message.size()) throw Error("compositor: trailing bytes in a pixel message");
 }
 
 void receive_message(MPI_Comm comm, int source, int tag, std::vector<uint8_t>& message) {

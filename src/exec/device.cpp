@@ -106,6 +106,27 @@ void release(Backend backend, void* pointer) {
     std::free(pointer);
 }
 
+void* allocate_pinned(Backend backend, size_t bytes) {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend == Backend::cuda) {
+        void* pointer = nullptr;
+        IRIS_CUDA_CHECK(cudaMallocHost(&pointer, bytes));
+        return pointer;
+    }
+#endif
+    return allocate(Backend::cpu, bytes);
+}
+
+void release_pinned(Backend backend, void* pointer) {
+#if defined(IRIS_HAVE_CUDA)
+    if (backend == Backend::cuda) {
+        cudaFreeHost(pointer);
+        return;
+    }
+#endif
+    std::free(pointer);
+}
+
 void copy(Backend to_backend, void* to, Backend from_backend, const void* from, size_t bytes) {
     if (bytes == 0) return;
 #if defined(IRIS_HAVE_CUDA)

@@ -36,6 +36,10 @@ void release(Backend backend, void* pointer);
 // Copies between memory of the given backends (host memory is Backend::cpu).
 void copy(Backend to_backend, void* to, Backend from_backend, const void* from, size_t bytes);
 void fill_zero(Backend backend, void* pointer, size_t bytes);
+// Page-locked host memory when the backend is CUDA (copies to and from the device run at full bus
+// speed and need no bounce buffer in the driver), ordinary host memory otherwise.
+void* allocate_pinned(Backend backend, size_t bytes);
+void release_pinned(Backend backend, void* pointer);
 }  // namespace detail
 
 // An owning array in one backend's memory. Kernels take its data() pointer inside plain structs.
@@ -84,6 +88,46 @@ private:
     Backend backend_ = Backend::cpu;
     T* data_ = nullptr;
     size_t count_ = 0;
+};
+
+// Host memory for staging transfers between a backend and the network: pinned for CUDA. It only
+// grows (reserve), so that frames after the first allocate nothing.
+class PinnedBytes {
+public:
+    explicit PinnedBytes(Backend backend = Backend::cpu) : backend_(backend) {}
+    PinnedBytes(const PinnedBytes&) = delete;
+    PinnedBytes& operator=(const PinnedBytes&) = delete;
+    PinnedBytes(PinnedBytes&& other) noexcept { swap(other); }
+    PinnedBytes& operator=(PinnedBytes&& other) noexcept {
+        PinnedBytes moved(std::move(other));
+        swap(moved);
+        return *this;
+    }
+    ~PinnedBytes() {
+        if (data_) detail::release_pinned(backend_, data_);
+    }
+    // Room for at least `bytes`; the contents are kept only when nothing had to grow.
+    void reserve(size_t bytes) {
+        if (bytes <= capacity_) return;
+        size_t grown = bytes + bytes / 4;
+        void* fresh = detail::allocate_pinned(backend_, grown);
+        if (data_) detail::release_pinned(backend_, data_);
+        data_ = static_cast<uint8_t*>(fresh);
+        capacity_ = grown;
+    }
+    uint8_t* data() { return data_; }
+    const uint8_t* data() const { return data_; }
+    size_t capacity() const { return capacity_; }
+
+private:
+    void swap(PinnedBytes& other) {
+        std::swap(backend_, other.backend_);
+        std::swap(data_, other.data_);
+        std::swap(capacity_, other.capacity_);
+    }
+    Backend backend_ = Backend::cpu;
+    uint8_t* data_ = nullptr;
+    size_t capacity_ = 0;
 };
 
 // Times work on a backend: CUDA events around the region on the GPU (the host clock would include

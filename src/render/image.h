@@ -21,6 +21,18 @@ struct LocalImage {
     std::vector<float> maximum;  // 2 per pixel, mip only
 };
 
+// A local render left in the memory of the backend that made it (device memory for CUDA): the same
+// channels as LocalImage, owned by the renderer and valid until its next render.
+struct ResidentImage {
+    Backend backend = Backend::cpu;
+    int width = 0, height = 0;
+    Mode mode = Mode::alpha;
+    int depth_source = 0;
+    Vec4* rgba = nullptr;
+    float* depth = nullptr;
+    float* maximum = nullptr;  // mip only
+};
+
 // A finished frame: linear RGB, row 0 at the top.
 struct RgbImage {
     int width = 0, height = 0;

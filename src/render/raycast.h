@@ -170,8 +170,9 @@ IRIS_CPU_GPU inline long long raycast_threads(int width, int height) {
 }
 
 // `Sources` (1 or 2) is a template argument so that the per-source loops unroll and their small
-// arrays stay in registers on the GPU.
-template <typename Sampler, int Sources>
+// arrays stay in registers on the GPU. `AlphaOnly` compiles the alpha mode alone: without the iso
+// search and shading and the mip bookkeeping the loop needs fewer registers, so more warps fit an SM.
+template <typename Sampler, int Sources, bool AlphaOnly>
 IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&samplers)[Sources], long long thread) {
     // Threads walk the image in 8x8 tiles: a warp covers 8x4 neighbouring rays, which share texture
     // cache lines far more than a run of 32 pixels along a row.
@@ -234,7 +235,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
             if (local[a] < 0 || b[a] >= p.block_count[a]) return -1.0f;
         long long index = b.x + (long long)p.block_count.x * (b.y + (long long)p.block_count.y * b.z);
         if (index == full_block) return -1.0f;  // still in the block last found not empty
-        if (p.mode == Mode::mip) {
+        if (!AlphaOnly && p.mode == Mode::mip) {
             IRIS_UNROLL for (int s = 0; s < Sources; ++s) {
                 if (p.source[s].weight <= 0) continue;
                 float top = clampf((p.source[s].block_max[index] - p.source[s].range_min) * p.source[s].range_scale,
@@ -289,7 +290,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
         bool full = k >= lattice.first && k + 1 <= lattice.last;
         float seg_length = b - a;
 
-        if (p.mode == Mode::mip) {
+        if (!AlphaOnly && p.mode == Mode::mip) {
             IRIS_UNROLL for (int s = 0; s < n; ++s) {
                 float m = fmaxf(v_front[s], v_back[s]);
                 if (m > best[s]) {
@@ -300,7 +301,7 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
             continue;
         }
 
-        if (p.mode == Mode::iso) {
+        if (!AlphaOnly && p.mode == Mode::iso) {
             float hit = INFINITY;
             int hit_source = -1;
             IRIS_UNROLL for (int s = 0; s < n; ++s) {

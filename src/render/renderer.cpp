@@ -55,28 +55,37 @@ Buffer<T>& reuse(Buffer<T>& buffer, size_t count) {
 // parameter space would copy the whole struct to local memory per thread. `MinBlocks` > 0 caps the
 // registers so that that many blocks of 128 threads fit on an SM (more warps to hide texture latency,
 // at the price of spills); 0 leaves the registers to the compiler.
-template <int MinBlocks, typename Sampler>
+template <int MinBlocks, bool AlphaOnly, typename Sampler>
 void launch_raycast_with(Backend backend, const RenderParams* params, int source_count, const Sampler* samplers,
                          long long threads) {
     Sampler a = samplers[0], b = samplers[1];
     if (source_count == 1) {
         parallel_for_occupancy<MinBlocks>(backend, "raycast", threads, [=] IRIS_CPU_GPU(long long thread) {
             Sampler one[1] = {a};
-            render_pixel<Sampler, 1>(*params, one, thread);
+            render_pixel<Sampler, 1, AlphaOnly>(*params, one, thread);
         });
     } else {
         parallel_for_occupancy<MinBlocks>(backend, "raycast", threads, [=] IRIS_CPU_GPU(long long thread) {
             Sampler pair[2] = {a, b};
-            render_pixel<Sampler, 2>(*params, pair, thread);
+            render_pixel<Sampler, 2, AlphaOnly>(*params, pair, thread);
         });
     }
 }
 
 template <typename Sampler>
-void launch_raycast(Backend backend, int blocks_per_sm, const RenderParams* params, int source_count,
+void launch_raycast(Backend backend, int blocks_per_sm, Mode mode, const RenderParams* params, int source_count,
                     const Sampler* samplers, long long threads) {
-    if (blocks_per_sm == 6) launch_raycast_with<6>(backend, params, source_count, samplers, threads);
-    else launch_raycast_with<0>(backend, params, source_count, samplers, threads);
+    bool alpha = mode == Mode::alpha;
+    // 8 blocks (64 registers) is offered for the alpha loop alone; iso and mip take 6.
+    if (blocks_per_sm == 8 && alpha) {
+        launch_raycast_with<8, true>(backend, params, source_count, samplers, threads);
+    } else if (blocks_per_sm >= 6) {
+        if (alpha) launch_raycast_with<6, true>(backend, params, source_count, samplers, threads);
+        else launch_raycast_with<6, false>(backend, params, source_count, samplers, threads);
+    } else {
+        if (alpha) launch_raycast_with<0, true>(backend, params, source_count, samplers, threads);
+        else launch_raycast_with<0, false>(backend, params, source_count, samplers, threads);
+    }
 }
 
 }  // namespace
@@ -259,12 +268,13 @@ std::string Renderer::sampling_used(const Scene& scene, int source) {
     return sampling_name(prepare(scene, source).sampling);
 }
 
-LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
+ResidentImage Renderer::render_resident(const Scene& scene, const RenderOptions& options) {
     if (scene.sources.empty() || scene.sources.size() > size_t(kMaxSources))
         throw Error("sources: a scene needs one or two sources");
     if (options.preview_factor < 1) throw Error("preview factor must be at least 1");
     if (options.table_size < 2 || options.table_size > 4096) throw Error("table size must be in [2, 4096]");
-    if (options.blocks_per_sm != 0 && options.blocks_per_sm != 6) throw Error("blocks per SM must be 0 or 6");
+    if (options.blocks_per_sm != 0 && options.blocks_per_sm != 6 && options.blocks_per_sm != 8)
+        throw Error("blocks per SM must be 0, 6 or 8");
     if (scene.clip.planes.size() > size_t(kMaxClipPlanes)) throw Error("clip.planes: at most 8 planes");
     if (!scene.camera_set) throw Error("camera: the scene sets no camera");
     // Transfer functions steered over a long run: drop old tables between frames, never within one.
@@ -377,20 +387,20 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
         TextureSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
             samplers[s] = {prepared[s]->texture.handle(), prepared[s]->field.data_lo, prepared[s]->field.extent};
-        launch_raycast(backend_, options.blocks_per_sm, params.data(), p.source_count, samplers,
+        launch_raycast(backend_, options.blocks_per_sm, p.mode, params.data(), p.source_count, samplers,
                        raycast_threads(width, height));
     } else if (common == Sampling::derived) {
         DenseSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
             samplers[s] = {prepared[s]->dense.data(), prepared[s]->field.data_lo, prepared[s]->field.extent,
                            prepared[s]->nearest};
-        launch_raycast(backend_, options.blocks_per_sm, params.data(), p.source_count, samplers,
+        launch_raycast(backend_, options.blocks_per_sm, p.mode, params.data(), p.source_count, samplers,
                        raycast_threads(width, height));
     } else {
         DirectSampler samplers[2];
         for (int s = 0; s < p.source_count; ++s)
             samplers[s] = {prepared[s]->field, prepared[s]->expression, prepared[s]->nearest};
-        launch_raycast(backend_, options.blocks_per_sm, params.data(), p.source_count, samplers,
+        launch_raycast(backend_, options.blocks_per_sm, p.mode, params.data(), p.source_count, samplers,
                        raycast_threads(width, height));
     }
     double raycast_ms = stopwatch.stop_ms();
@@ -398,19 +408,34 @@ LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
     pending_ = RenderTimings{};
     timings_.raycast_ms = raycast_ms;
 
+    ResidentImage out;
+    out.backend = backend_;
+    out.width = width;
+    out.height = height;
+    out.mode = p.mode;
+    out.depth_source = mip_depth_source(p);
+    out.rgba = rgba.data();
+    out.depth = depth.data();
+    out.maximum = p.mode == Mode::mip ? maximum.data() : nullptr;
+    return out;
+}
+
+LocalImage Renderer::render(const Scene& scene, const RenderOptions& options) {
+    ResidentImage resident = render_resident(scene, options);
     auto start = Clock::now();
     LocalImage image;
-    image.width = width;
-    image.height = height;
-    image.mode = p.mode;
-    image.depth_source = mip_depth_source(p);
+    image.width = resident.width;
+    image.height = resident.height;
+    image.mode = resident.mode;
+    image.depth_source = resident.depth_source;
+    size_t pixels = size_t(resident.width) * resident.height;
     image.rgba.resize(pixels);
     image.depth.resize(pixels);
-    rgba.download(image.rgba.data(), pixels);
-    depth.download(image.depth.data(), pixels);
-    if (p.mode == Mode::mip) {
+    detail::copy(Backend::cpu, image.rgba.data(), backend_, resident.rgba, pixels * sizeof(Vec4));
+    detail::copy(Backend::cpu, image.depth.data(), backend_, resident.depth, pixels * sizeof(float));
+    if (resident.maximum) {
         image.maximum.resize(pixels * 2);
-        maximum.download(image.maximum.data(), pixels * 2);
+        detail::copy(Backend::cpu, image.maximum.data(), backend_, resident.maximum, pixels * 2 * sizeof(float));
     }
     timings_.readback_ms = milliseconds_since(start);
     return image;

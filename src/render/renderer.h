@@ -62,6 +62,9 @@ public:
     void data_changed();
 
     LocalImage render(const Scene& scene, const RenderOptions& options = {});
+    // The same render left where it was made (the backend's memory, valid until the next render), for
+    // the GPU-resident compositor; render() is this plus the copy to the host.
+    ResidentImage render_resident(const Scene& scene, const RenderOptions& options = {});
     // The brick's own min / max of a scene source (derived scalar over interior cells).
     std::pair<float, float> local_range(const Scene& scene, int source);
     // Which sampling a source would use ("direct", "derived", "texture") for this scene.

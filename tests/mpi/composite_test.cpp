@@ -20,6 +20,11 @@ using namespace iris;
 namespace {
 
 int rank = 0, size = 1, passed = 0, failed = 0;
+// The bricks render (and the resident compositor blends) on IRIS_TEST_BACKEND (cpu by default); the
+// reference is always the CPU's whole render. The GPU's texture sampling differs from the CPU by up
+// to ~2.5e-3 (tests/gpu), which then bounds the comparison instead of 1e-5.
+Backend backend = Backend::cpu;
+float tolerance = 1e-5f;
 
 void check(bool ok, const std::string& what) {
     if (ok) {
@@ -38,7 +43,8 @@ struct Brickset {
     Grid grid;
     Decomposition decomposition;
     std::vector<Buffer<float>> memory;
-    Renderer renderer{Backend::cpu};
+    Renderer renderer{backend};
+    ResidentCompositor resident{backend};
 };
 
 // This rank's brick and its guards, made where they are used (as a simulation would hold them).
@@ -50,8 +56,8 @@ void load(Brickset& b, int guard) {
     b.memory.clear();
     for (int s = 0; s < 2; ++s) {
         long long cells = (long long)extent.x * extent.y * extent.z;
-        b.memory.emplace_back(Backend::cpu, size_t(std::max(cells, 1LL)));
-        if (cells > 0) fill_example(Backend::cpu, "blobs", "density", b.grid.cells, lo, extent, b.memory.back().data(), 40 + s);
+        b.memory.emplace_back(backend, size_t(std::max(cells, 1LL)));
+        if (cells > 0) fill_example(backend, "blobs", "density", b.grid.cells, lo, extent, b.memory.back().data(), 40 + s);
         b.renderer.set_field(s == 0 ? "a" : "b", scalar_view(b.memory.back().data(), lo, extent));
     }
 }
@@ -110,23 +116,23 @@ void run_decomposition(Int3 bricks, Grid grid) {
             scene.camera_set = true;
             RgbImage expected;
             if (rank == 0) expected = finish_image(whole_render(grid, scene, options), scene);
-            for (const Way& way : ways) {
-                CompositeOptions co;
-                co.strategy = way.strategy;
-                co.radix = way.radix;
-                CompositeStats stats;
-                FrameStats frame;
-                LocalImage image = render_distributed(MPI_COMM_WORLD, set.renderer, grid, set.decomposition, scene,
-                                                      options, co, &frame);
-                if (rank == 0) {
-                    float d = test::max_difference(finish_image(image, scene), expected);
-                    char what[200];
-                    std::snprintf(what, sizeof what, "%s %dx%dx%d camera %zu %s k=%d: max difference %.3g",
-                                  mode_name(mode), bricks.x, bricks.y, bricks.z, c, strategy_name(frame.composite.strategy),
-                                  way.radix, d);
-                    check(d < 1e-5f, what);
+            for (const Way& way : ways)
+                for (bool resident : {false, true}) {
+                    CompositeOptions co;
+                    co.strategy = way.strategy;
+                    co.radix = way.radix;
+                    FrameStats frame;
+                    LocalImage image = render_distributed(MPI_COMM_WORLD, set.renderer, grid, set.decomposition, scene,
+                                                          options, co, &frame, resident ? &set.resident : nullptr);
+                    if (rank == 0) {
+                        float d = test::max_difference(finish_image(image, scene), expected);
+                        char what[200];
+                        std::snprintf(what, sizeof what, "%s %dx%dx%d camera %zu %s k=%d %s: max difference %.3g",
+                                      mode_name(mode), bricks.x, bricks.y, bricks.z, c,
+                                      strategy_name(frame.composite.strategy), way.radix, resident ? "resident" : "host", d);
+                        check(d < tolerance, what);
+                    }
                 }
-            }
         }
     }
     // Narrow colour channels, dense messages, the image on every rank, another display rank.
@@ -137,21 +143,24 @@ void run_decomposition(Int3 bricks, Grid grid) {
     scene.camera_set = true;
     load(set, required_guard(scene, options));
     RgbImage expected = finish_image(whole_render(grid, scene, options), scene);
-    for (int variant = 0; variant < 3; ++variant) {
+    for (int variant = 0; variant < 6; ++variant) {
+        bool resident = variant >= 3;
         CompositeOptions co;
         co.strategy = Strategy::radix_k;
         co.radix = 2;
-        if (variant == 0) co.format = PixelFormat::float16;
-        if (variant == 1) co.sparse = false;
-        if (variant == 2) {
+        if (variant % 3 == 0) co.format = PixelFormat::float16;
+        if (variant % 3 == 1) co.sparse = false;
+        if (variant % 3 == 2) {
             co.to_all = true;
             co.display_rank = size - 1;
         }
-        LocalImage image = render_distributed(MPI_COMM_WORLD, set.renderer, grid, set.decomposition, scene, options, co);
+        LocalImage image = render_distributed(MPI_COMM_WORLD, set.renderer, grid, set.decomposition, scene, options, co,
+                                              nullptr, resident ? &set.resident : nullptr);
         bool receives = co.to_all || rank == co.display_rank;
         if (receives) {
             float d = test::max_difference(finish_image(image, scene), expected);
-            check(d < (variant == 0 ? 2e-3f : 1e-5f), "variant " + std::to_string(variant) + " max difference " + std::to_string(d));
+            check(d < (variant % 3 == 0 ? 2e-3f + tolerance : tolerance),
+                  "variant " + std::to_string(variant) + " max difference " + std::to_string(d));
         } else {
             check(image.rgba.empty(), "a rank that is not the display rank gets no image");
         }
@@ -164,6 +173,15 @@ int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (const char* b = std::getenv("IRIS_TEST_BACKEND")) {
+        if (std::string(b) == "cuda" && !cuda_available()) {
+            if (rank == 0) std::printf("no CUDA device: skipped\n");
+            MPI_Finalize();
+            return 77;
+        }
+        backend = parse_backend(b);
+        if (backend == Backend::cuda) tolerance = 3e-3f;
+    }
     if (argc < 4 || (argc - 1) % 3 != 0) {
         if (rank == 0) std::fprintf(stderr, "usage: iris_mpi_tests PX PY PZ [PX PY PZ ...]\n");
         MPI_Finalize();

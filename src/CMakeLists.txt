@@ -19,3 +19,13 @@ target_link_libraries(iris_io PUBLIC iris_exec PRIVATE PNG::PNG)
 add_library(iris_composite STATIC composite/decomposition.cpp composite/serial.cpp composite/compositor.cpp
   composite/pixels.cpp composite/distributed.cpp)
 target_link_libraries(iris_composite PUBLIC iris_render MPI::MPI_CXX)
+
+# The sim <-> server messages, the simulation's link, frame codecs: no MPI, no CUDA, no Boost.
+find_package(Threads REQUIRED)
+find_library(TURBOJPEG_LIBRARY NAMES turbojpeg REQUIRED)
+find_path(TURBOJPEG_INCLUDE_DIR turbojpeg.h REQUIRED)
+add_library(iris_net STATIC net/message.cpp net/framing.cpp net/payloads.cpp net/json_messages.cpp
+  net/image_codec.cpp net/sim_link.cpp)
+target_include_directories(iris_net PRIVATE ${TURBOJPEG_INCLUDE_DIR})
+target_link_libraries(iris_net PUBLIC iris_core nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE PNG::PNG ${TURBOJPEG_LIBRARY})

@@ -1,0 +1,122 @@
+// The simulation's end of the TCP link to iris-server (PROTOCOL.md §1), without MPI: rank 0 of the
+// plugin owns one. A background thread connects outward, sends, receives and reconnects, so that a
+// slow or absent server never stalls the caller: every call here returns at once.
+//
+//  - Frames wait in a small queue; when it is full the oldest waiting frame is dropped and counted
+//    (the newest frame is the one worth sending). Frames given while disconnected are dropped too.
+//  - Other messages wait in a bounded queue of their own, sent before frames.
+//  - A lost connection is retried with exponential back-off; after every connect the
+//    introduction callback's messages go out first (VisName, ImageSize, ... PROTOCOL.md §1).
+//  - Received messages are validated (as sent by the server); poll() hands out the valid ones in
+//    order. An invalid one is answered with Error and still counted in applied().
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "net/framing.h"
+#include "net/message.h"
+
+namespace iris::net {
+
+class SimLink {
+public:
+    struct Options {
+        std::string host = "127.0.0.1";
+        uint16_t port = 0;
+        size_t frame_queue = 3;       // frames waiting to be sent
+        size_t message_queue = 4096;  // other messages waiting to be sent
+        size_t inbox_limit = 65536;   // received messages not yet polled; beyond it reading pauses
+        std::chrono::milliseconds retry_min{100}, retry_max{5000};
+    };
+    // The introduction, asked for on the link's own thread after every connect: it must be safe
+    // to call from there (return a copy of state guarded by the caller's mutex).
+    using Introduction = std::function<std::vector<Message>()>;
+
+    struct Received {
+        Message message;
+        uint64_t seq = 0;  // its number among the messages of its connection (1, 2, ...)
+    };
+
+    SimLink(Options options, Introduction introduction);
+    ~SimLink();
+    SimLink(const SimLink&) = delete;
+    SimLink& operator=(const SimLink&) = delete;
+
+    // Queues a message (not an Image). Dropped and counted while disconnected or when full.
+    void send(Message message);
+    // Queues a frame (an Image message).
+    void send_frame(Message image);
+    // The valid messages received since the last call, in order.
+    std::vector<Received> poll();
+    // Server -> sim messages, valid or not, that poll() has handed over on the current connection:
+    // the "applied" of the next frame's header.
+    uint64_t applied() const;
+
+    bool connected() const { return connected_.load(); }
+    uint64_t connections() const { return connections_.load(); }  // successful connects so far
+    uint64_t frames_dropped() const { return frames_dropped_.load(); }
+    uint64_t messages_dropped() const { return messages_dropped_.load(); }
+    uint64_t frames_sent() const { return frames_sent_.load(); }
+    std::string last_error() const;
+
+    // Sends CloseConnection and what is queued (waiting at most `linger`), then stops the thread.
+    // The destructor does the same with a short linger.
+    void close(std::chrono::milliseconds linger = std::chrono::milliseconds(500));
+
+private:
+    struct Outgoing {
+        uint8_t header[8];
+        Message message;
+        size_t offset = 0;  // bytes of header + payload already written
+        bool frame = false;
+    };
+    struct Inbound {
+        Message message;
+        uint64_t seq = 0;
+        uint64_t connection = 0;
+        bool valid = false;
+    };
+
+    void run();
+    bool connect_once();
+    void disconnect(const std::string& why);
+    bool read_some();
+    bool write_some();
+    void wake();
+    void queue_locked(Message message, bool frame);
+    void set_error(const std::string& why);
+
+    Options options_;
+    Introduction introduction_;
+
+    mutable std::mutex mutex_;
+    std::deque<Outgoing> messages_, frames_;   // guarded by mutex_
+    std::deque<Inbound> inbox_;                // guarded by mutex_
+    uint64_t applied_ = 0;                     // guarded by mutex_
+    uint64_t connection_ = 0;                  // guarded by mutex_: the current connection's number
+    std::string last_error_;                   // guarded by mutex_
+    bool closing_ = false;                     // guarded by mutex_
+    std::chrono::steady_clock::time_point close_deadline_;
+
+    // Thread-owned state.
+    int socket_ = -1;
+    int wake_pipe_[2] = {-1, -1};
+    bool have_current_ = false;
+    Outgoing current_;
+    uint64_t received_seq_ = 0;
+    FrameDecoder decoder_;
+
+    std::atomic<bool> connected_{false};
+    std::atomic<uint64_t> connections_{0}, frames_dropped_{0}, messages_dropped_{0}, frames_sent_{0};
+    std::thread thread_;
+};
+
+}  // namespace iris::net

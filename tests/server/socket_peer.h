@@ -1,0 +1,132 @@
+// A plain blocking TCP peer for tests: listens or connects on loopback and speaks the framed
+// protocol through the real src/net encoder and decoder, or sends raw (malformed) bytes.
+#pragma once
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "net/framing.h"
+
+namespace iris::test {
+
+class Listener {
+public:
+    explicit Listener(uint16_t port = 0) {
+        fd_ = socket(AF_INET, SOCK_STREAM, 0);
+        int one = 1;
+        setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        a.sin_port = htons(port);
+        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        if (bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || listen(fd_, 8) != 0)
+            throw std::runtime_error("Listener: cannot listen");
+        socklen_t len = sizeof a;
+        getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
+        port_ = ntohs(a.sin_port);
+    }
+    ~Listener() { ::close(fd_); }
+    uint16_t port() const { return port_; }
+    // A connected socket, or -1 after `timeout`.
+    int accept_one(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+        pollfd p{fd_, POLLIN, 0};
+        if (::poll(&p, 1, int(timeout.count())) <= 0) return -1;
+        return ::accept(fd_, nullptr, nullptr);
+    }
+
+private:
+    int fd_ = -1;
+    uint16_t port_ = 0;
+};
+
+class Peer {
+public:
+    explicit Peer(int fd) : fd_(fd) {}
+    static Peer connect_to(uint16_t port) {
+        int fd = socket(AF_INET, SOCK_STREAM, 0);
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        a.sin_port = htons(port);
+        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("Peer: cannot connect");
+        int one = 1;
+        setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+        return Peer(fd);
+    }
+    Peer(Peer&& o) noexcept : fd_(o.fd_), decoder_(std::move(o.decoder_)) { o.fd_ = -1; }
+    ~Peer() { close(); }
+    void close() {
+        if (fd_ >= 0) ::close(fd_);
+        fd_ = -1;
+    }
+    bool valid() const { return fd_ >= 0; }
+    int fd() const { return fd_; }
+
+    bool send_bytes(const std::vector<uint8_t>& bytes) {
+        size_t at = 0;
+        while (at < bytes.size()) {
+            ssize_t n = ::send(fd_, bytes.data() + at, bytes.size() - at, MSG_NOSIGNAL);
+            if (n <= 0) return false;
+            at += size_t(n);
+        }
+        return true;
+    }
+    bool send(const net::Message& m) { return send_bytes(net::encode_frame(m)); }
+
+    // The next whole message, or nothing when the peer closed or `timeout` passed.
+    std::optional<net::Message> receive(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+        auto deadline = std::chrono::steady_clock::now() + timeout;
+        for (;;) {
+            net::FrameDecoder::Result r = decoder_.next();
+            if (r.status == net::FrameDecoder::Status::message) return r.message;
+            if (r.status != net::FrameDecoder::Status::need_more) return std::nullopt;
+            auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+            if (left.count() <= 0) return std::nullopt;
+            pollfd p{fd_, POLLIN, 0};
+            if (::poll(&p, 1, int(left.count())) <= 0) return std::nullopt;
+            uint8_t buffer[65536];
+            ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+            if (n <= 0) {
+                closed_ = true;
+                return std::nullopt;
+            }
+            decoder_.feed(buffer, size_t(n));
+        }
+    }
+    // The next message with this id, skipping others.
+    std::optional<net::Message> receive(net::MessageId id, std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+        auto deadline = std::chrono::steady_clock::now() + timeout;
+        while (std::chrono::steady_clock::now() < deadline) {
+            auto m = receive(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
+            if (!m) return std::nullopt;
+            if (m->id == id) return m;
+        }
+        return std::nullopt;
+    }
+    // Whether the other side closed the connection (reads until EOF or timeout).
+    bool closed_by_peer(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+        auto deadline = std::chrono::steady_clock::now() + timeout;
+        while (!closed_ && std::chrono::steady_clock::now() < deadline) {
+            if (!receive(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now())) && !closed_)
+                return false;
+        }
+        return closed_;
+    }
+
+private:
+    int fd_ = -1;
+    bool closed_ = false;
+    net::FrameDecoder decoder_;
+};
+
+}  // namespace iris::test

@@ -1,0 +1,224 @@
+// Every payload decoder refuses wrong sizes, non-finite numbers and out-of-range values; the JSON
+// form of the WebSocket round-trips through the same checks; the codecs round-trip images.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "net/image_codec.h"
+#include "net/json_messages.h"
+#include "net/payloads.h"
+
+using namespace iris::net;
+using json = nlohmann::json;
+
+namespace {
+Message raw(MessageId id, std::vector<uint8_t> payload) { return Message{id, std::move(payload)}; }
+
+std::vector<uint8_t> floats(std::initializer_list<float> values) {
+    std::vector<uint8_t> out(values.size() * 4);
+    std::memcpy(out.data(), values.begin(), out.size());
+    return out;
+}
+
+std::vector<uint8_t> gradient(int w, int h) {
+    std::vector<uint8_t> rgb(size_t(w) * h * 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            uint8_t* p = &rgb[(size_t(y) * w + x) * 3];
+            p[0] = uint8_t(x * 255 / (w - 1));
+            p[1] = uint8_t(y * 255 / (h - 1));
+            p[2] = 128;
+        }
+    return rgb;
+}
+
+Message test_image(int w, int h, const std::string& format) {
+    std::vector<uint8_t> rgb = gradient(w, h);
+    std::vector<uint8_t> bytes = format == "png" ? encode_png(rgb.data(), w, h) : encode_jpeg(rgb.data(), w, h, 80);
+    ImageHeader header;
+    header.step = 12;
+    header.width = uint32_t(w);
+    header.height = uint32_t(h);
+    header.format = format;
+    return make_image(header, bytes);
+}
+
+const float kNaN = std::numeric_limits<float>::quiet_NaN();
+const float kInf = std::numeric_limits<float>::infinity();
+}  // namespace
+
+TEST(Messages, NamesRoundTrip) {
+    for (uint32_t id = 0; id < kMessageIdCount; ++id) EXPECT_EQ(uint32_t(*message_id(message_name(id))), id);
+    EXPECT_EQ(message_name(MessageId::CameraPosition), "CameraPosition");
+    EXPECT_FALSE(message_id("Camera"));
+    EXPECT_EQ(message_name(35), "id 35");
+}
+
+TEST(Payloads, Vec3RejectsSizeAndNonFinite) {
+    EXPECT_FLOAT_EQ(decode_vec3(make_vec3(MessageId::CameraPosition, {1, -2, 3})).y, -2);
+    EXPECT_THROW(decode_vec3(raw(MessageId::CameraPosition, floats({1, 2}))), ProtocolError);
+    EXPECT_THROW(decode_vec3(raw(MessageId::CameraPosition, floats({1, kNaN, 2}))), ProtocolError);
+    EXPECT_THROW(decode_vec3(raw(MessageId::CameraFocalPoint, floats({kInf, 0, 2}))), ProtocolError);
+    EXPECT_THROW(decode_vec3(raw(MessageId::BackgroundColor, floats({0.5f, 1.5f, 0}))), ProtocolError);
+    EXPECT_THROW(decode_vec3(make_scalar(MessageId::Weighting, 0.5f)), ProtocolError);  // wrong id
+}
+
+TEST(Payloads, ScalarsBoxesTables) {
+    EXPECT_FLOAT_EQ(decode_scalar(make_scalar(MessageId::Weighting, 0.25f)), 0.25f);
+    EXPECT_THROW(decode_scalar(make_scalar(MessageId::IsoSurfaceValue, -0.1f)), ProtocolError);
+    EXPECT_THROW(decode_scalar(make_scalar(MessageId::Weighting, kNaN)), ProtocolError);
+    EXPECT_NO_THROW(decode_box(make_box(MessageId::Clipping, {0, 0, 0, 1, 1, 1})));
+    EXPECT_THROW(decode_box(make_box(MessageId::Clipping, {0.6f, 0, 0, 0.5f, 1, 1})), ProtocolError);
+    EXPECT_THROW(decode_box(make_box(MessageId::Clipping, {0, 0, 0, 1, 1, 2})), ProtocolError);
+    EXPECT_NO_THROW(decode_box(make_box(MessageId::VisibleSimulationArea, {-1e-5f, 0, 0, 1e-5f, 4e-5f, 1e-5f})));
+    EXPECT_THROW(decode_box(make_box(MessageId::VisibleSimulationArea, {0, 0, kNaN, 1, 1, 1})), ProtocolError);
+    EXPECT_EQ(decode_table(make_table(MessageId::TransferFunctionA, {{0, 0, 0, 0}, {1, 1, 1, 1}})).size(), 2u);
+    EXPECT_THROW(decode_table(make_table(MessageId::TransferFunctionA, {{0, 0, 0, 0}})), ProtocolError);
+    EXPECT_THROW(decode_table(raw(MessageId::TransferFunctionB, std::vector<uint8_t>(33))), ProtocolError);
+    EXPECT_THROW(decode_table(make_table(MessageId::TransferFunctionB, {{0, 0, 0, 0}, {1, 1, 1, 2}})), ProtocolError);
+    EXPECT_THROW(decode_table(make_table(MessageId::TransferFunctionB, Table(4097, Rgba{0, 0, 0, 0}))), ProtocolError);
+}
+
+TEST(Payloads, SizesStepsAndTexts) {
+    EXPECT_EQ(decode_image_size(make_image_size({1024, 768})).height, 768u);
+    EXPECT_THROW(decode_image_size(make_image_size({0, 768})), ProtocolError);
+    EXPECT_THROW(decode_image_size(make_image_size({8193, 768})), ProtocolError);
+    EXPECT_THROW(decode_image_size(raw(MessageId::ImageSize, {1, 2, 3})), ProtocolError);
+    EXPECT_THROW(decode_time_step(raw(MessageId::TimeStep, {1, 2, 3, 4})), ProtocolError);
+    EXPECT_EQ(decode_text(make_text(MessageId::VisName, "lwfa-run_2.a")), "lwfa-run_2.a");
+    EXPECT_THROW(decode_text(make_text(MessageId::VisName, "")), ProtocolError);
+    EXPECT_THROW(decode_text(make_text(MessageId::VisName, "has space")), ProtocolError);
+    EXPECT_THROW(decode_text(make_text(MessageId::VisName, std::string(129, 'a'))), ProtocolError);
+    EXPECT_THROW(decode_text(make_text(MessageId::DataSourceA, "")), ProtocolError);
+    EXPECT_EQ(decode_text(make_text(MessageId::DataSourceB, "")), "");
+    EXPECT_THROW(decode_text(make_text(MessageId::AvailableDataSource, std::string("a\0b", 3))), ProtocolError);
+    EXPECT_THROW(decode_text(make_text(MessageId::AvailableDataSource, "\xff\xfe")), ProtocolError);
+    EXPECT_THROW(decode_text(make_text(MessageId::AvailableDataSource, std::string(4097, 'a'))), ProtocolError);
+    EXPECT_TRUE(is_utf8("Ez \xc3\xa9t\xc3\xa9 \xe2\x82\xac"));
+    EXPECT_FALSE(is_utf8("\xc0\x80"));      // overlong
+    EXPECT_FALSE(is_utf8("\xed\xa0\x80"));  // surrogate
+    EXPECT_FALSE(is_utf8("\xe2\x82"));      // cut short
+    EXPECT_EQ(decode_text(make_error(std::string("two\nlines"))), "two lines");
+}
+
+TEST(Payloads, JsonDocuments) {
+    SimState s{true, false, 42, false};
+    SimState back = decode_sim_state(make_sim_state(s));
+    EXPECT_TRUE(back.paused);
+    EXPECT_EQ(back.step, 42u);
+    EXPECT_THROW(decode_sim_state(make_json_text(MessageId::SimState, R"({"paused": 1, "png_writer": false, "step": 1, "finished": false})")), ProtocolError);
+    EXPECT_THROW(decode_sim_state(make_json_text(MessageId::SimState, R"({"paused": true})")), ProtocolError);
+    EXPECT_THROW(decode_json(make_json_text(MessageId::SceneUpdate, "{\"camera\": ")), ProtocolError);
+    EXPECT_THROW(decode_json(make_json_text(MessageId::SceneUpdate, "[1, 2]")), ProtocolError);
+    EXPECT_THROW(decode_json(make_json_text(MessageId::SceneUpdate, "{\"a\":" + std::string(100, '[') + std::string(100, ']') + "}")), ProtocolError);
+    StreamSettings settings = decode_stream_settings(make_stream_settings({"jpeg", 60, 2}));
+    EXPECT_EQ(settings.scale, 2);
+    EXPECT_THROW(decode_stream_settings(make_json_text(MessageId::StreamSettings, R"({"format": "gif", "quality": 60, "scale": 2})")), ProtocolError);
+    EXPECT_THROW(decode_stream_settings(make_json_text(MessageId::StreamSettings, R"({"format": "jpeg", "quality": 0, "scale": 2})")), ProtocolError);
+    EXPECT_THROW(decode_stream_settings(make_json_text(MessageId::StreamSettings, R"({"format": "jpeg", "quality": 50, "scale": 3})")), ProtocolError);
+    EXPECT_EQ(decode_image_request(make_image_request({"png", 7})).request, 7u);
+}
+
+TEST(Payloads, ImagesCheckHeaderAgainstTheFile) {
+    for (const char* format : {"jpeg", "png"}) {
+        Message m = test_image(64, 48, format);
+        ImageView view = decode_image(m);
+        EXPECT_EQ(view.header.width, 64u);
+        EXPECT_EQ(view.header.format, format);
+        EXPECT_EQ(view.bytes.size(), view.header.bytes);
+        EXPECT_NO_THROW(validate(m, Sender::simulation));
+        EXPECT_THROW(validate(m, Sender::server), ProtocolError);  // the server sends no images
+    }
+    Message m = test_image(64, 48, "jpeg");
+    ImageView view = decode_image(m);
+    json lying = view.header_json;
+    lying["width"] = 65;
+    EXPECT_THROW(decode_image(make_image(lying, view.bytes)), ProtocolError);
+    json wrong_format = view.header_json;
+    wrong_format["format"] = "png";
+    EXPECT_THROW(decode_image(make_image(wrong_format, view.bytes)), ProtocolError);
+    json unknown = view.header_json;
+    unknown["colour"] = 1;
+    EXPECT_THROW(decode_image(make_image(unknown, view.bytes)), ProtocolError);
+    json nan_timing = view.header_json;
+    nan_timing["timings"]["render_ms"] = -1.0;
+    EXPECT_THROW(decode_image(make_image(nan_timing, view.bytes)), ProtocolError);
+    std::vector<uint8_t> short_bytes(view.bytes.begin(), view.bytes.end() - 1);
+    EXPECT_THROW(decode_image(make_image(view.header_json, short_bytes)), ProtocolError);  // "bytes" disagrees
+    Message cut = m;
+    cut.payload[0] = 0xff;  // header length past the end
+    EXPECT_THROW(decode_image(cut), ProtocolError);
+    EXPECT_THROW(decode_image(raw(MessageId::Image, {1, 0})), ProtocolError);
+}
+
+TEST(Payloads, ValidateChecksDirectionAndEmptiness) {
+    EXPECT_NO_THROW(validate(make_empty(MessageId::SimPause), Sender::server));
+    EXPECT_THROW(validate(make_empty(MessageId::SimPause), Sender::simulation), ProtocolError);
+    EXPECT_THROW(validate(raw(MessageId::SimPause, {1}), Sender::server), ProtocolError);
+    EXPECT_THROW(validate(make_text(MessageId::VisName, "x"), Sender::server), ProtocolError);
+    EXPECT_NO_THROW(validate(make_image_size({10, 10}), Sender::server));
+    EXPECT_NO_THROW(validate(make_image_size({10, 10}), Sender::simulation));
+    EXPECT_THROW(validate(make_json_text(MessageId::SceneState, R"({"mode": "sideways"})"), Sender::simulation), ProtocolError);
+    EXPECT_NO_THROW(validate(make_json_text(MessageId::SceneState, R"({"mode": "mip"})"), Sender::simulation));
+}
+
+TEST(JsonMessages, ClientMessagesBecomeCheckedBinary) {
+    Message m = message_from_json(json::parse(R"({"type": "CameraPosition", "value": [1, 2, 3]})"));
+    EXPECT_EQ(m.id, MessageId::CameraPosition);
+    EXPECT_FLOAT_EQ(decode_vec3(m).z, 3);
+    EXPECT_EQ(message_to_json(m), json::parse(R"({"type": "CameraPosition", "value": [1.0, 2.0, 3.0]})"));
+    EXPECT_EQ(message_from_json(json::parse(R"({"type": "SimPause"})")).id, MessageId::SimPause);
+    EXPECT_EQ(decode_image_request(message_from_json(json::parse(R"({"type": "RequestImage", "value": {"format": "png"}})"))).format, "png");
+    EXPECT_EQ(decode_table(message_from_json(json::parse(R"({"type": "TransferFunctionA", "value": [[0,0,0,0],[1,1,1,1],[0.5,0.5,0.5,0.5]]})"))).size(), 3u);
+    EXPECT_EQ(decode_image_size(message_from_json(json::parse(R"({"type": "ImageSize", "value": [800, 600]})"))).width, 800u);
+    const char* bad[] = {
+        R"([1])",
+        R"({"value": 1})",
+        R"({"type": 5})",
+        R"({"type": "Teleport"})",
+        R"({"type": "CameraPosition"})",
+        R"({"type": "CameraPosition", "value": [1, 2]})",
+        R"({"type": "CameraPosition", "value": [1, "2", 3]})",
+        R"({"type": "CameraPosition", "value": [1, 2, 1e300]})",
+        R"({"type": "CameraPosition", "value": [1, 2, 3], "extra": 1})",
+        R"({"type": "Weighting", "value": 2})",
+        R"({"type": "Weighting", "value": true})",
+        R"({"type": "SimPause", "value": 1})",
+        R"({"type": "ImageSize", "value": [-1, 10]})",
+        R"({"type": "ImageSize", "value": [1.5, 10]})",
+        R"({"type": "DataSourceA", "value": ""})",
+        R"({"type": "DataSourceA", "value": 3})",
+        R"({"type": "TransferFunctionA", "value": [[0,0,0,0]]})",
+        R"({"type": "Clipping", "value": [0, 0, 0, 1, 1, 1.5]})",
+        R"({"type": "SceneUpdate", "value": [1]})",
+        R"({"type": "RequestImage", "value": {"format": "bmp"}})",
+        R"({"type": "Image", "value": {}})",
+        R"({"type": "ListVisualizations"})",
+    };
+    for (const char* text : bad) EXPECT_THROW(message_from_json(json::parse(text)), ProtocolError) << text;
+}
+
+TEST(JsonMessages, SimulationMessagesToJson) {
+    EXPECT_EQ(message_to_json(make_text(MessageId::AvailableDataSource, "E_magnitude")),
+              json::parse(R"({"type": "AvailableDataSource", "value": "E_magnitude"})"));
+    EXPECT_EQ(message_to_json(make_error("bad")), json::parse(R"({"type": "Error", "message": "bad"})"));
+    EXPECT_EQ(message_to_json(make_sim_state({false, true, 9, false}))["value"]["step"], 9);
+    EXPECT_EQ(message_to_json(make_empty(MessageId::SimPlay)), json::parse(R"({"type": "SimPlay"})"));
+}
+
+TEST(ImageCodec, JpegAndPngRoundTrip) {
+    std::vector<uint8_t> rgb = gradient(97, 61);
+    RgbImage png = decode_rgb(encode_png(rgb.data(), 97, 61));
+    EXPECT_EQ(png.width, 97);
+    EXPECT_EQ(png.rgb, rgb);
+    RgbImage jpeg = decode_rgb(encode_jpeg(rgb.data(), 97, 61, 95));
+    ASSERT_EQ(jpeg.rgb.size(), rgb.size());
+    double error = 0;
+    for (size_t i = 0; i < rgb.size(); ++i) error += std::abs(int(rgb[i]) - int(jpeg.rgb[i]));
+    EXPECT_LT(error / double(rgb.size()), 3.0);
+    EXPECT_THROW(encode_jpeg(rgb.data(), 97, 61, 0), iris::Error);
+    EXPECT_THROW(decode_rgb(std::vector<uint8_t>{0xff, 0xd8, 0, 1, 2}), iris::Error);
+    EXPECT_THROW(decode_rgb(std::vector<uint8_t>{1, 2, 3}), iris::Error);
+}

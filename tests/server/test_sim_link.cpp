@@ -1,0 +1,130 @@
+// The simulation's link against a plain listener: introduction first, order kept, reconnects,
+// and a slow or absent server never blocks the caller.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "net/payloads.h"
+#include "net/sim_link.h"
+#include "socket_peer.h"
+
+using namespace iris::net;
+using namespace std::chrono_literals;
+using iris::test::Listener;
+using iris::test::Peer;
+
+namespace {
+SimLink::Introduction introduction(std::atomic<int>* calls = nullptr) {
+    return [calls] {
+        if (calls) ++*calls;
+        return std::vector<Message>{make_text(MessageId::VisName, "linktest"), make_image_size({64, 32})};
+    };
+}
+
+SimLink::Options options(uint16_t port) {
+    SimLink::Options o;
+    o.port = port;
+    o.retry_min = 20ms;
+    o.retry_max = 200ms;
+    return o;
+}
+
+template <class F>
+bool eventually(F condition, std::chrono::milliseconds timeout = 5000ms) {
+    auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (condition()) return true;
+        std::this_thread::sleep_for(5ms);
+    }
+    return condition();
+}
+
+Message big_frame(size_t bytes) { return Message{MessageId::Image, std::vector<uint8_t>(bytes, 7)}; }
+}  // namespace
+
+TEST(SimLink, IntroducesThenSendsInOrderAndReceivesInOrder) {
+    Listener listener;
+    SimLink link(options(listener.port()), introduction());
+    Peer server(listener.accept_one());
+    ASSERT_TRUE(server.valid());
+    auto first = server.receive();
+    ASSERT_TRUE(first);
+    EXPECT_EQ(decode_text(*first), "linktest");
+    EXPECT_EQ(decode_image_size(*server.receive()).width, 64u);
+    ASSERT_TRUE(eventually([&] { return link.connected(); }));
+    for (uint64_t i = 0; i < 50; ++i) link.send(make_time_step(i));
+    for (uint64_t i = 0; i < 50; ++i) {
+        auto m = server.receive();
+        ASSERT_TRUE(m);
+        EXPECT_EQ(decode_time_step(*m), i);
+    }
+    for (int i = 0; i < 20; ++i) server.send(make_scalar(MessageId::Weighting, float(i) / 20));
+    server.send(make_scalar(MessageId::Weighting, 7.0f));  // out of range: answered, counted, not handed out
+    server.send(make_empty(MessageId::SimPause));
+    std::vector<SimLink::Received> got;
+    ASSERT_TRUE(eventually([&] {
+        for (auto& r : link.poll()) got.push_back(std::move(r));
+        return got.size() == 21;
+    }));
+    for (int i = 0; i < 20; ++i) {
+        EXPECT_EQ(got[i].seq, uint64_t(i + 1));
+        EXPECT_FLOAT_EQ(decode_scalar(got[i].message), float(i) / 20);
+    }
+    EXPECT_EQ(got[20].message.id, MessageId::SimPause);
+    EXPECT_EQ(got[20].seq, 22u);
+    EXPECT_EQ(link.applied(), 22u);
+    auto error = server.receive(MessageId::Error);
+    ASSERT_TRUE(error);
+    EXPECT_NE(decode_text(*error).find("Weighting"), std::string::npos);
+    link.close();
+    EXPECT_TRUE(server.receive(MessageId::CloseConnection).has_value());
+}
+
+TEST(SimLink, ReconnectsAndIntroducesAgain) {
+    Listener listener;
+    std::atomic<int> calls{0};
+    SimLink link(options(listener.port()), introduction(&calls));
+    {
+        Peer server(listener.accept_one());
+        ASSERT_TRUE(server.receive(MessageId::ImageSize));
+        server.send(make_empty(MessageId::SimPlay));
+        ASSERT_TRUE(eventually([&] { return link.poll().size() == 1; }));
+        EXPECT_EQ(link.applied(), 1u);
+    }  // the server goes away
+    Peer again(listener.accept_one());
+    ASSERT_TRUE(again.valid());
+    auto name = again.receive();
+    ASSERT_TRUE(name);
+    EXPECT_EQ(name->id, MessageId::VisName);
+    EXPECT_EQ(calls.load(), 2);
+    ASSERT_TRUE(eventually([&] { return link.connections() == 2; }));
+    EXPECT_EQ(link.applied(), 0u);  // counting starts again on the new connection
+}
+
+TEST(SimLink, AbsentServerDropsFramesWithoutBlocking) {
+    uint16_t port;
+    {
+        Listener probe;
+        port = probe.port();
+    }  // nothing listens there now
+    SimLink link(options(port), introduction());
+    auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < 100; ++i) link.send_frame(big_frame(1 << 16));
+    EXPECT_LT(std::chrono::steady_clock::now() - start, 500ms);
+    EXPECT_EQ(link.frames_dropped(), 100u);
+    EXPECT_FALSE(link.connected());
+    EXPECT_TRUE(eventually([&] { return !link.last_error().empty(); }));
+}
+
+TEST(SimLink, StalledServerDropsOldestFramesAndNeverBlocks) {
+    Listener listener;
+    SimLink link(options(listener.port()), introduction());
+    Peer server(listener.accept_one());  // accepts, then never reads
+    ASSERT_TRUE(eventually([&] { return link.connected(); }));
+    auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < 200; ++i) link.send_frame(big_frame(1 << 20));
+    auto took = std::chrono::steady_clock::now() - start;
+    EXPECT_LT(took, 2s);  // copies of 200 MiB at most; no waiting on the socket
+    EXPECT_GE(link.frames_dropped(), 150u);
+    EXPECT_LE(link.frames_sent(), 50u);
+}

@@ -30,3 +30,7 @@ add_library(iris_net STATIC net/message.cpp net/framing.cpp net/payloads.cpp net
 target_include_directories(iris_net PRIVATE ${TURBOJPEG_INCLUDE_DIR})
 target_link_libraries(iris_net PUBLIC iris_core nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PNG::PNG ${TURBOJPEG_LIBRARY})
+
+# The in situ visualization plugin: simulation fields -> renderer -> compositor -> link to the server.
+add_library(iris_insitu STATIC insitu/steering.cpp insitu/visualization.cpp)
+target_link_libraries(iris_insitu PUBLIC iris_composite iris_net)

@@ -1,0 +1,397 @@
+#include "insitu/visualization.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "composite/compositor.h"
+#include "composite/decomposition.h"
+#include "composite/resident.h"
+#include "core/error.h"
+#include "insitu/steering.h"
+#include "net/image_codec.h"
+#include "net/payloads.h"
+#include "net/sim_link.h"
+#include "render/renderer.h"
+
+namespace iris::insitu {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// The messages rank 0 received, as bytes for one broadcast: (u32 id, u32 length, payload)*.
+std::vector<uint8_t> pack(const std::vector<net::SimLink::Received>& received) {
+    std::vector<uint8_t> bytes;
+    for (const auto& r : received) {
+        uint32_t head[2] = {uint32_t(r.message.id), uint32_t(r.message.payload.size())};
+        const uint8_t* h = reinterpret_cast<const uint8_t*>(head);
+        bytes.insert(bytes.end(), h, h + 8);
+        bytes.insert(bytes.end(), r.message.payload.begin(), r.message.payload.end());
+    }
+    return bytes;
+}
+
+std::vector<net::Message> unpack(const std::vector<uint8_t>& bytes) {
+    std::vector<net::Message> messages;
+    size_t at = 0;
+    while (at + 8 <= bytes.size()) {
+        uint32_t head[2];
+        std::memcpy(head, bytes.data() + at, 8);
+        at += 8;
+        net::Message m;
+        m.id = net::MessageId(head[0]);
+        m.payload.assign(bytes.begin() + at, bytes.begin() + at + head[1]);
+        at += head[1];
+        messages.push_back(std::move(m));
+    }
+    return messages;
+}
+
+class Visualization final : public sim::Plugin {
+public:
+    std::string name() const override { return "insitu"; }
+
+    void register_options(sim::OptionRegistry& options) override {
+        options.add_integer("insitu.period", "render every N-th step (0: plugin off)", &period_);
+        options.add_integer("insitu.start", "first step to render", &start_);
+        options.add_text("insitu.serverip", "address of iris-server's simulation port", &server_ip_);
+        options.add_integer("insitu.serverport", "iris-server's --sim-port", &server_port_);
+        options.add_integer("insitu.imagewidth", "frame width in pixels", &width_);
+        options.add_integer("insitu.imageheight", "frame height in pixels", &height_);
+        options.add_text("insitu.name", "name of this simulation in the server's gallery", &vis_name_);
+        options.add_text("insitu.scene", "scene document (JSON) to start with", &scene_file_);
+        options.add_text("insitu.compositor", "direct-send, binary-swap, radix-k or auto", &compositor_);
+        options.add_integer("insitu.quality", "JPEG quality of streamed frames (1-100)", &quality_);
+    }
+
+    bool load(sim::DataConnector& data) override {
+        if (period_ <= 0) return false;
+        data_ = &data;
+        info_ = data.info();
+        MPI_Comm_rank(info_.comm, &rank_);
+        if (start_ < 0) throw Error("--insitu.start: must be at least 0");
+        if (server_port_ < 1 || server_port_ > 65535) throw Error("--insitu.serverport: give the server's --sim-port (1-65535)");
+        if (width_ < 16 || width_ > 8192 || height_ < 16 || height_ > 8192)
+            throw Error("--insitu.imagewidth/--insitu.imageheight: must be in [16, 8192]");
+        if (quality_ < 1 || quality_ > 100) throw Error("--insitu.quality: must be in [1, 100]");
+        if (vis_name_.empty()) vis_name_ = info_.scenario.empty() ? "iris-sim" : info_.scenario;
+        composite_options_.strategy = parse_strategy(compositor_);
+
+        // The compositor numbers bricks x fastest (composite/decomposition.h); the simulation's ranks
+        // may be numbered otherwise, so a communicator ordered by brick is made for the frames.
+        decomposition_ = Decomposition{info_.decomposition};
+        Int3 c = info_.rank_coords, p = info_.decomposition;
+        int brick = c.x + p.x * (c.y + p.y * c.z);
+        MPI_Comm_split(info_.comm, 0, brick, &comm_);
+        grid_ = Grid{info_.global_cells, info_.cell_size, {0, 0, 0}};
+        Brick expected = brick_of(grid_, decomposition_, brick);
+        auto same = [](Int3 a, Int3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
+        int mismatch = !(same(expected.lo, info_.local_lo) && same(expected.hi, info_.local_hi));
+        MPI_Allreduce(MPI_IN_PLACE, &mismatch, 1, MPI_INT, MPI_MAX, comm_);
+        if (mismatch) throw Error("insitu: the simulation's bricks are not the regular split of its grid the compositor assumes");
+
+        for (const std::string& f : data.field_names()) sources_.push_back(f);
+        if (sources_.empty()) throw Error("insitu: the simulation offers no fields");
+        std::string first = std::find(sources_.begin(), sources_.end(), "E_magnitude") != sources_.end() ? "E_magnitude" : sources_[0];
+        state_.scene = initial_scene(first, int(width_), int(height_), grid_.cells, grid_.spacing);
+        state_.scene.sources[0].transfer_function = parse_transfer_function(
+            R"({"colormap": "red-green", "opacity": {"erf": {"slope": 5, "offset_x": 0.55, "offset_y": 0.25}}})", "insitu");
+        state_.stream.quality = int(quality_);
+        if (!scene_file_.empty()) {
+            std::ifstream in(scene_file_);
+            if (!in) throw Error("--insitu.scene: cannot read '" + scene_file_ + "'");
+            std::stringstream text;
+            text << in.rdbuf();
+            Applied a = apply_message(state_, net::make_json_text(net::MessageId::SceneUpdate, text.str()), sources_);
+            if (!a.error.empty()) throw Error("--insitu.scene " + scene_file_ + ": " + a.error);
+        }
+        renderer_ = std::make_unique<Renderer>(info_.backend);
+        renderer_->set_domain(grid_, Brick{info_.local_lo, info_.local_hi});
+        resident_ = std::make_unique<ResidentCompositor>(info_.backend);
+        if (rank_ == 0) {
+            net::SimLink::Options o;
+            o.host = server_ip_;
+            o.port = uint16_t(server_port_);
+            publish();
+            link_ = std::make_unique<net::SimLink>(o, [this] { return introduction(); });
+        }
+        return true;
+    }
+
+    uint64_t period() const override { return uint64_t(period_); }
+    uint64_t start() const override { return uint64_t(start_); }
+
+    void notify(uint64_t step) override {
+        data_fresh_ = true;
+        data_step_ = step;
+        cycle(step);
+    }
+
+    bool hold(uint64_t step) override {
+        cycle(step);
+        if (state_.paused) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        return state_.paused;
+    }
+
+    void unload() override {
+        if (rank_ == 0 && link_) {
+            finished_ = true;
+            publish();
+            link_->send(net::make_sim_state(sim_state()));
+            link_->close(std::chrono::milliseconds(1000));
+            if (link_->frames_dropped())
+                std::fprintf(stderr, "insitu: %llu frames dropped (slow or absent server)\n",
+                             (unsigned long long)link_->frames_dropped());
+        }
+        link_.reset();
+        resident_.reset();
+        renderer_.reset();
+        scratch_.clear();
+        if (comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
+    }
+
+private:
+    // One cycle: take in the server's messages (all ranks, in order), then render if the data or
+    // the view changed since the last frame. Collective.
+    void cycle(uint64_t step) {
+        step_ = step;
+        std::vector<uint8_t> bytes;
+        if (rank_ == 0) bytes = pack(link_->poll());
+        unsigned long long size = bytes.size();
+        MPI_Bcast(&size, 1, MPI_UNSIGNED_LONG_LONG, 0, comm_);
+        bytes.resize(size_t(size));
+        if (size) MPI_Bcast(bytes.data(), int(size), MPI_BYTE, 0, comm_);
+        bool scene_changed = false, state_changed = false;
+        for (const net::Message& m : unpack(bytes)) {
+            Applied a = apply_message(state_, m, sources_);
+            scene_changed |= a.scene_changed;
+            state_changed |= a.state_changed;
+            if (rank_ == 0) {
+                if (!a.error.empty()) link_->send(net::make_error(a.error));
+                if (a.list_sources)
+                    for (const std::string& s : sources_) link_->send(net::make_text(net::MessageId::AvailableDataSource, s));
+            }
+            if (a.image_requested) view_changed_ = true;
+        }
+        if (rank_ == 0 && (scene_changed || state_changed)) {
+            publish();
+            if (scene_changed) link_->send(net::make_json_text(net::MessageId::SceneState, scene_to_json(state_.scene)));
+            if (state_changed) link_->send(net::make_sim_state(sim_state()));
+        }
+        view_changed_ |= scene_changed;
+        if (data_fresh_ || view_changed_) frame();
+    }
+
+    // Collective: render, composite, and on rank 0 encode and send.
+    void frame() {
+        auto t0 = Clock::now();
+        if (data_fresh_) {
+            renderer_->data_changed();
+            bound_.clear();
+        }
+        const Scene& scene = state_.scene;
+        RenderOptions options;
+        options.preview_factor = std::max(1, state_.stream.scale);
+        std::string problem;
+        try {
+            for (const SourceSpec& s : scene.sources) bind(s.name);
+        } catch (const std::exception& e) {
+            problem = e.what();
+        }
+        // Errors while preparing are the same on every rank only when they come from the scene: the
+        // flag makes every rank skip the frame together, whatever failed where.
+        int failed = !problem.empty();
+        MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm_);
+        if (!failed) {
+            for (size_t s = 0; s < scene.sources.size(); ++s) {
+                if (!scene.sources[s].range_auto) continue;
+                std::pair<float, float> r{0, 0};
+                try {
+                    r = renderer_->local_range(scene, int(s));
+                } catch (const std::exception& e) {
+                    problem = e.what();
+                    r = {INFINITY, -INFINITY};
+                }
+                MPI_Allreduce(MPI_IN_PLACE, &r.first, 1, MPI_FLOAT, MPI_MIN, comm_);
+                MPI_Allreduce(MPI_IN_PLACE, &r.second, 1, MPI_FLOAT, MPI_MAX, comm_);
+                options.global_range[s] = r;
+            }
+        }
+        ResidentImage mine;
+        if (!failed) {
+            try {
+                mine = renderer_->render_resident(scene, options);
+            } catch (const std::exception& e) {
+                problem = e.what();
+            }
+            failed = !problem.empty();
+            MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm_);
+        }
+        if (failed) {
+            // Report once, from rank 0 (or this rank's reason on stderr), and wait for the next change.
+            if (!problem.empty()) std::fprintf(stderr, "insitu (rank %d): frame skipped: %s\n", rank_, problem.c_str());
+            if (rank_ == 0 && link_) link_->send(net::make_error("frame skipped: " + (problem.empty() ? std::string("a rank failed to render") : problem)));
+            data_fresh_ = view_changed_ = false;
+            return;
+        }
+        double render_ms = renderer_->timings().raycast_ms + renderer_->timings().prepare_ms + renderer_->timings().tables_ms;
+        MPI_Allreduce(MPI_IN_PLACE, &render_ms, 1, MPI_DOUBLE, MPI_MAX, comm_);
+        auto t1 = Clock::now();
+        std::vector<int> order = visibility_order(grid_, decomposition_, make_camera_frame(scene.camera, mine.width, mine.height));
+        CompositeStats stats;
+        LocalImage image = resident_->composite(comm_, mine, order, composite_options_, &stats);
+        double composite_ms = ms_since(t1);
+        data_fresh_ = view_changed_ = false;
+        if (rank_ != 0) return;
+        if (data_step_ != last_step_sent_) {
+            link_->send(net::make_time_step(data_step_));
+            last_step_sent_ = data_step_;
+        }
+
+        auto t2 = Clock::now();
+        Scene at_size = scene;  // the preview goes out at its own size; the client scales it
+        at_size.width = image.width;
+        at_size.height = image.height;
+        RgbImage rgb = finish_image(image, at_size);
+        std::vector<uint8_t> bytes(size_t(rgb.width) * rgb.height * 3);
+        for (size_t i = 0; i < rgb.pixels.size(); ++i) {
+            Vec3 c = rgb.pixels[i];
+            bytes[3 * i] = uint8_t(std::lround(255.0f * clampf(c.x, 0.0f, 1.0f)));
+            bytes[3 * i + 1] = uint8_t(std::lround(255.0f * clampf(c.y, 0.0f, 1.0f)));
+            bytes[3 * i + 2] = uint8_t(std::lround(255.0f * clampf(c.z, 0.0f, 1.0f)));
+        }
+        bool requested = state_.image_request != 0;
+        std::string format = requested ? state_.image_request_format : state_.stream.format;
+        std::vector<uint8_t> encoded = format == "png" ? net::encode_png(bytes.data(), rgb.width, rgb.height)
+                                                       : net::encode_jpeg(bytes.data(), rgb.width, rgb.height, state_.stream.quality);
+        if (state_.png_writer) write_png(rgb.width, rgb.height, bytes);
+        double encode_ms = ms_since(t2);
+
+        net::ImageHeader h;
+        h.step = data_step_;
+        h.time_s = data_->time();
+        h.width = uint32_t(rgb.width);
+        h.height = uint32_t(rgb.height);
+        h.format = format;
+        h.quality = state_.stream.quality;
+        h.scale = options.preview_factor;
+        h.applied = link_->applied();
+        h.request = state_.image_request;
+        h.timings = {render_ms, composite_ms, encode_ms, ms_since(t0)};
+        h.bytes = encoded.size();
+        h.dropped = link_->frames_dropped();
+        link_->send_frame(net::make_image(h, encoded));
+        state_.image_request = 0;
+    }
+
+    // The field `name` of the current step as a renderer source. A derived quantity lives in the
+    // connector's scratch until its next field() call, so it is copied into memory of our own.
+    void bind(const std::string& name) {
+        if (bound_.count(name)) return;
+        sim::FieldRef f = data_->field(name);
+        FieldView view;
+        view.data_lo = f.data_lo;
+        view.extent = f.extent;
+        view.stride_x = f.stride_x;
+        view.stride_y = f.stride_y;
+        view.stride_z = f.stride_z;
+        view.components = f.components;
+        view.component_stride = f.component_stride;
+        bool in_place = name == "E" || name == "B" || name == "J";
+        if (in_place) {
+            view.data = f.data;
+        } else {
+            long long span = 0;  // elements from the first to one past the last stored element
+            span = (f.extent.x - 1) * f.stride_x + (f.extent.y - 1) * f.stride_y + (f.extent.z - 1) * f.stride_z +
+                   (f.components - 1) * f.component_stride + 1;
+            Buffer<float>& copy = scratch_[name];
+            if (copy.size() < size_t(span) || copy.backend() != info_.backend) copy = Buffer<float>(info_.backend, size_t(span));
+            detail::copy(info_.backend, copy.data(), info_.backend, f.data, size_t(span) * sizeof(float));
+            view.data = copy.data();
+        }
+        renderer_->set_field(name, view);
+        bound_[name] = true;
+    }
+
+    void write_png(int w, int h, const std::vector<uint8_t>& rgb) {
+        char file[512];
+        std::snprintf(file, sizeof file, "%s/insitu_%s_%06llu.png", info_.output_dir.c_str(), vis_name_.c_str(),
+                      (unsigned long long)step_);
+        std::vector<uint8_t> png = net::encode_png(rgb.data(), w, h, 6);
+        std::ofstream out(file, std::ios::binary);
+        out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+        if (!out) std::fprintf(stderr, "insitu: cannot write %s\n", file);
+    }
+
+    net::SimState sim_state() const {
+        net::SimState s;
+        s.paused = state_.paused;
+        s.png_writer = state_.png_writer;
+        s.step = step_;
+        s.finished = finished_;
+        return s;
+    }
+
+    // What the link's thread sends after each connect, from a copy guarded by its own mutex.
+    void publish() {
+        std::lock_guard<std::mutex> lock(published_mutex_);
+        published_scene_ = scene_to_json(state_.scene);
+        published_state_ = sim_state();
+        Vec3 lo = to_vec3(info_.window_offset) * info_.cell_size;
+        Vec3 hi = lo + to_vec3(info_.global_cells) * info_.cell_size;
+        published_area_ = {lo.x, lo.y, lo.z, hi.x, hi.y, hi.z};
+    }
+
+    std::vector<net::Message> introduction() {
+        std::lock_guard<std::mutex> lock(published_mutex_);
+        std::vector<net::Message> m;
+        m.push_back(net::make_text(net::MessageId::VisName, vis_name_));
+        m.push_back(net::make_image_size({uint32_t(width_), uint32_t(height_)}));
+        for (const std::string& s : sources_) m.push_back(net::make_text(net::MessageId::AvailableDataSource, s));
+        m.push_back(net::make_box(net::MessageId::VisibleSimulationArea, published_area_));
+        m.push_back(net::make_json_text(net::MessageId::SceneState, published_scene_));
+        m.push_back(net::make_sim_state(published_state_));
+        return m;
+    }
+
+    // Options.
+    long long period_ = 0, start_ = 0, server_port_ = 0, width_ = 1024, height_ = 768, quality_ = 85;
+    std::string server_ip_ = "127.0.0.1", vis_name_, scene_file_, compositor_ = "auto";
+
+    sim::DataConnector* data_ = nullptr;
+    sim::SimulationInfo info_;
+    MPI_Comm comm_ = MPI_COMM_NULL;
+    int rank_ = 0;
+    Grid grid_;
+    Decomposition decomposition_;
+    CompositeOptions composite_options_;
+    std::vector<std::string> sources_;
+    ViewState state_;
+    std::unique_ptr<Renderer> renderer_;
+    std::unique_ptr<ResidentCompositor> resident_;
+    std::map<std::string, Buffer<float>> scratch_;
+    std::map<std::string, bool> bound_;
+    std::unique_ptr<net::SimLink> link_;
+    uint64_t step_ = 0, data_step_ = 0, last_step_sent_ = ~uint64_t(0);
+    bool data_fresh_ = false, view_changed_ = false, finished_ = false;
+
+    std::mutex published_mutex_;
+    std::string published_scene_;
+    net::SimState published_state_;
+    net::Box published_area_{};
+};
+
+}  // namespace
+
+std::unique_ptr<sim::Plugin> make_visualization_plugin() { return std::make_unique<Visualization>(); }
+
+}  // namespace iris::insitu

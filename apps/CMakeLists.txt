@@ -3,3 +3,6 @@ target_link_libraries(iris-render PRIVATE iris_composite iris_io)
 
 add_executable(iris-bench iris-bench.cpp)
 target_link_libraries(iris-bench PRIVATE iris_bench)
+
+add_executable(iris-sim iris-sim.cpp)
+target_link_libraries(iris-sim PRIVATE iris_sim)

@@ -19,3 +19,9 @@ target_link_libraries(iris_io PUBLIC iris_exec PRIVATE PNG::PNG)
 add_library(iris_composite STATIC composite/decomposition.cpp composite/serial.cpp composite/compositor.cpp
   composite/pixels.cpp composite/distributed.cpp)
 target_link_libraries(iris_composite PUBLIC iris_render MPI::MPI_CXX)
+
+# The PIC simulation (issue 4): knows nothing of rendering; depends on exec and MPI only.
+add_library(iris_sim STATIC sim/config.cpp sim/domain.cpp sim/fields.cpp sim/species.cpp sim/laser.cpp
+  sim/simulation.cpp sim/diagnostics.cpp sim/output.cpp sim/plugin_host.cpp)
+iris_kernel_sources(sim/domain.cpp sim/fields.cpp sim/species.cpp sim/laser.cpp sim/simulation.cpp)
+target_link_libraries(iris_sim PUBLIC iris_exec MPI::MPI_CXX)

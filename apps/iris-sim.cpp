@@ -1,0 +1,8 @@
+// iris-sim: the 3D electromagnetic PIC simulation (docs/SIMULATION.md). A thin main: the plugins
+// it hosts are listed here, one factory each.
+#include "sim/plugin_host.h"
+
+int main(int argc, char** argv) {
+    std::vector<iris::sim::PluginFactory> plugins;
+    return iris::sim::run_iris_sim(argc, argv, plugins);
+}

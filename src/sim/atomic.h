@@ -1,0 +1,63 @@
+// Atomic updates usable from kernels on both backends: many particles deposit into the same
+// cell, so every deposit is an atomic add (atomicAdd on the GPU, an OpenMP atomic on the CPU).
+#pragma once
+
+#include <cstdint>
+
+#include "core/platform.h"
+
+#if !defined(__CUDA_ARCH__)
+#include <omp.h>
+#endif
+
+namespace iris::sim {
+
+IRIS_CPU_GPU IRIS_INLINE void atomic_add(float* target, float value) {
+#if IRIS_DEVICE_PASS
+    atomicAdd(target, value);
+#else
+#pragma omp atomic
+    *target += value;
+#endif
+}
+
+// Returns the value before the increment (a slot index for lock-free appends).
+IRIS_CPU_GPU IRIS_INLINE int atomic_increment(int* counter) {
+#if IRIS_DEVICE_PASS
+    return atomicAdd(counter, 1);
+#else
+    int old;
+#pragma omp atomic capture
+    {
+        old = *counter;
+        *counter += 1;
+    }
+    return old;
+#endif
+}
+
+// Where a deposit kernel accumulates: on the GPU every add is an atomicAdd into the one array;
+// on the CPU each OpenMP thread adds plainly into its own copy (`copy_stride` floats apart; thread
+// 0's copy is the array itself), and the copies are summed after the kernel. An uncontended CPU
+// atomic costs as much as the rest of the particle's work, so private copies are 3-5x faster.
+struct DepositTarget {
+    float* base = nullptr;
+    int64_t copy_stride = 0;
+    // The array of the calling thread; call once per particle.
+    IRIS_CPU_GPU IRIS_INLINE float* mine() const {
+#if IRIS_DEVICE_PASS
+        return base;
+#else
+        return base + int64_t(omp_get_thread_num()) * copy_stride;
+#endif
+    }
+    IRIS_CPU_GPU IRIS_INLINE static void add(float* array, int64_t index, float value) {
+#if IRIS_DEVICE_PASS
+        atomicAdd(array + index, value);
+#else
+        array[index] += value;
+#endif
+    }
+};
+
+}  // namespace iris::sim

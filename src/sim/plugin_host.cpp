@@ -1,0 +1,127 @@
+#include "sim/plugin_host.h"
+
+#include <cstdio>
+#include <string>
+
+#include "core/error.h"
+#include "sim/config.h"
+#include "sim/diagnostics.h"
+#include "sim/output.h"
+#include "sim/simulation.h"
+
+namespace iris::sim {
+
+SimulationInfo SimulationData::info() const { return sim_.info(); }
+uint64_t SimulationData::step() const { return sim_.step_index(); }
+double SimulationData::time() const { return sim_.time(); }
+std::vector<std::string> SimulationData::field_names() const { return sim_.field_names(); }
+FieldRef SimulationData::field(const std::string& name) {
+    synchronize(sim_.config().backend);
+    FieldRef r = sim_.field(name);
+    synchronize(sim_.config().backend);
+    return r;
+}
+std::vector<std::string> SimulationData::species_names() const {
+    std::vector<std::string> names;
+    for (auto& s : sim_.species()) names.push_back(s->name());
+    return names;
+}
+ParticleRef SimulationData::particles(const std::string& species) {
+    synchronize(sim_.config().backend);
+    return sim_.particles(species);
+}
+
+namespace {
+
+void hold_while_asked(std::vector<Plugin*>& loaded, uint64_t step) {
+    bool holding = true;
+    while (holding) {
+        holding = false;
+        for (Plugin* p : loaded) holding = p->hold(step) || holding;
+    }
+}
+
+// Set once the command line is accepted: from then on an error may be one rank's alone.
+bool g_configured = false;
+
+int run(int argc, char** argv, const std::vector<PluginFactory>& factories, int rank, int size) {
+    std::vector<std::unique_ptr<Plugin>> plugins;
+    OptionRegistry options;
+    for (const auto& make : factories) {
+        plugins.push_back(make());
+        plugins.back()->register_options(options);
+    }
+    std::vector<std::string> args(argv + 1, argv + argc);
+    SimConfig config = parse_command_line(args, options);
+    if (config.help) {
+        if (rank == 0) std::fputs(usage_text(options).c_str(), stdout);
+        return 0;
+    }
+    finish_config(config, size);
+    if (config.openpmd_period > 0 && !openpmd_available())
+        throw Error("--openPMD.period: this build has no openPMD writer (src/io/openpmd)");
+    g_configured = true;
+
+    Simulation sim(config, MPI_COMM_WORLD);
+    SimulationData data(sim);
+    std::unique_ptr<EnergyLog> log;
+    if (!config.diag_file.empty()) log = std::make_unique<EnergyLog>(config.diag_file, sim, config.diag_period);
+    Progress progress(config.progress_seconds, config.steps, rank == 0 && !config.quiet);
+
+    std::vector<Plugin*> loaded;
+    for (auto& p : plugins)
+        if (p->load(data)) loaded.push_back(p.get());
+    try {
+        if (log) log->write(sim);
+        hold_while_asked(loaded, sim.step_index());
+        for (long long n = 0; n < config.steps; ++n) {
+            sim.step();
+            uint64_t step = sim.step_index();
+            if (log && log->due(step)) log->write(sim);
+            if (config.openpmd_period > 0 && step % uint64_t(config.openpmd_period) == 0)
+                write_mesh_brick(sim.domain().comm(), openpmd_path(config.output_dir, config.openpmd_file.empty() ? "simData" : config.openpmd_file, step),
+                                 collect_mesh_brick(sim));
+            for (Plugin* p : loaded) {
+                uint64_t period = p->period(), start = p->start();
+                if (period > 0 && step >= start && (step - start) % period == 0) p->notify(step);
+            }
+            hold_while_asked(loaded, step);
+            progress.update(step);
+        }
+        progress.finish(sim.step_index());
+    } catch (...) {
+        for (Plugin* p : loaded) p->unload();
+        throw;
+    }
+    for (Plugin* p : loaded) p->unload();
+    return 0;
+}
+
+}  // namespace
+
+int run_iris_sim(int argc, char** argv, const std::vector<PluginFactory>& plugins) {
+    int provided = 0;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    int rank = 0, size = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    int code = 0;
+    try {
+        code = run(argc, argv, plugins, rank, size);
+    } catch (const std::exception& e) {
+        // Command-line errors happen on every rank alike: rank 0 says it once. A failure while
+        // running may be one rank's alone: it says so and takes the others down.
+        if (!g_configured) {
+            if (rank == 0) std::fprintf(stderr, "iris-sim: %s\n", e.what());
+            code = 2;
+        } else {
+            std::fprintf(stderr, "iris-sim: rank %d: %s\n", rank, e.what());
+            std::fflush(stderr);
+            MPI_Abort(MPI_COMM_WORLD, 2);
+        }
+    }
+    MPI_Finalize();
+    return code;
+}
+
+}  // namespace iris::sim

@@ -1,0 +1,450 @@
+#include "sim/species.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "exec/parallel_for.h"
+#include "sim/atomic.h"
+#include "sim/random.h"
+#include "sim/reduce.h"
+#include "sim/shapes.h"
+
+namespace iris::sim {
+
+Species::Species(Backend backend, std::string name, double charge, double mass, bool pushed)
+    : backend_(backend), name_(std::move(name)), charge_(charge), mass_(mass), pushed_(pushed), counters_(backend, 8) {}
+
+ParticleArrays Species::arrays() {
+    ParticleArrays a;
+    for (int c = 0; c < 3; ++c) {
+        a.x[c] = data_[c].data();
+        a.u[c] = data_[3 + c].data();
+    }
+    a.w = data_[6].data();
+    return a;
+}
+
+void Species::reserve(int64_t n) {
+    if (n <= capacity_) return;
+    int64_t capacity = std::max<int64_t>(n, capacity_ + capacity_ / 4 + 1024);
+    for (auto& d : data_) {
+        Buffer<float> grown(backend_, size_t(capacity));
+        if (count_) detail::copy(backend_, grown.data(), backend_, d.data(), size_t(count_) * sizeof(float));
+        d = std::move(grown);
+    }
+    flags_ = Buffer<int>(backend_, size_t(capacity));
+    list_ = Buffer<int>(backend_, size_t(capacity));
+    fill_ = Buffer<int>(backend_, size_t(capacity));
+    capacity_ = capacity;
+}
+
+namespace {
+
+IRIS_CPU_GPU IRIS_INLINE float profile(const PlasmaLoad& p, float y) {
+    if (p.profile_ramp <= 0 && p.profile_start <= 0) return 1.0f;
+    if (y < p.profile_start) return 0.0f;
+    if (p.profile_ramp <= 0 || y >= p.profile_start + p.profile_ramp) return 1.0f;
+    return (y - p.profile_start) / p.profile_ramp;
+}
+
+void load_kernel(Backend backend, ParticleArrays a, int64_t first, const Layout l, Box3 box, int offset_y, PlasmaLoad p) {
+    Int3 size{box.hi.x - box.lo.x, box.hi.y - box.lo.y, box.hi.z - box.lo.z};
+    int64_t n = box.volume() * p.ppc;
+    parallel_for(backend, "load plasma", n, [=] IRIS_CPU_GPU(int64_t t) {
+        int64_t cell = t / p.ppc;
+        int q = int(t % p.ppc);
+        int i = int(cell % size.x), j = int((cell / size.x) % size.y), k = int(cell / (int64_t(size.x) * size.y));
+        // Global (physical) cell: the key of the random numbers, the same for every decomposition.
+        int gx = box.lo.x + i - l.guard + l.lo.x, gy = box.lo.y + j - l.guard + l.lo.y, gz = box.lo.z + k - l.guard + l.lo.z;
+        int py = gy + offset_y;
+        uint64_t key = uint64_t(gx) + uint64_t(p.global_cells.x) * (uint64_t(py) + (1ull << 32) * uint64_t(gz));
+        float x = float(gx) + uniform(p.seed, key, q, 0);
+        float y = float(gy) + uniform(p.seed, key, q, 1);
+        float z = float(gz) + uniform(p.seed, key, q, 2);
+        // Momenta draw from their own seed, so that two species loaded with the same position
+        // seed share positions (a neutral start) and still move independently.
+        uint64_t ms = p.momentum_seed;
+        float ux = p.thermal_u * normal(ms, key, q, 3);
+        float uy = p.thermal_u * normal(ms, key, q, 4);
+        float uz = p.thermal_u * normal(ms, key, q, 5);
+        if (p.drift == Drift::counter_streaming_y) uy += (q % 2 == 0 ? 1.0f : -1.0f) * p.drift_u;
+        if (p.drift == Drift::shear_y) {
+            float middle = x >= 0.25f * p.global_cells.x && x < 0.75f * p.global_cells.x ? 1.0f : -1.0f;
+            uy += middle * p.drift_u;
+        }
+        if (p.drift == Drift::wave_x) ux += p.drift_u * sinf(6.28318530718f * float(p.mode) * x / float(p.global_cells.x));
+        int64_t s = first + t;
+        a.x[0][s] = x;
+        a.x[1][s] = y;
+        a.x[2][s] = z;
+        a.u[0][s] = ux;
+        a.u[1][s] = uy;
+        a.u[2][s] = uz;
+        a.w[s] = p.weight * profile(p, y + float(offset_y));
+    });
+}
+
+void flag_empty(Backend backend, ParticleArrays a, int64_t count, int* flags, int* list, int* counter) {
+    parallel_for(backend, "flag empty particles", count, [=] IRIS_CPU_GPU(int64_t i) {
+        int leave = a.w[i] == 0.0f ? 3 : 0;
+        flags[i] = leave;
+        if (leave) list[atomic_increment(counter)] = int(i);
+    });
+}
+
+// Flags particles outside [lo, hi) along `axis`: 1 to the low neighbour, 2 to the high one,
+// 3 dropped (open boundary). Periodic wraps are applied to the position here.
+void flag_leaving(Backend backend, ParticleArrays a, int64_t count, int axis, float lo, float hi, float global,
+                  bool low_open, bool high_open, bool wrap_low, bool wrap_high, int* flags, int* list, int* counter) {
+    parallel_for(backend, "flag leaving particles", count, [=] IRIS_CPU_GPU(int64_t i) {
+        float x = a.x[axis][i];
+        int leave = 0;
+        if (x < lo) {
+            leave = low_open ? 3 : 1;
+            if (wrap_low) a.x[axis][i] = x + global >= global ? nextafterf(global, 0.0f) : x + global;  // stay below `global`
+        } else if (x >= hi) {
+            leave = high_open ? 3 : 2;
+            if (wrap_high) a.x[axis][i] = x - global;
+        }
+        flags[i] = leave;
+        if (leave) list[atomic_increment(counter)] = int(i);
+    });
+}
+
+// Periodic wrap within one brick (one rank along a periodic axis): nobody leaves.
+void wrap_only(Backend backend, ParticleArrays a, int64_t count, int axis, float global) {
+    parallel_for(backend, "wrap particles", count, [=] IRIS_CPU_GPU(int64_t i) {
+        float x = a.x[axis][i];
+        if (x < 0.0f) {
+            x += global;
+            if (x >= global) x = nextafterf(global, 0.0f);  // -tiny + global rounds to global
+            a.x[axis][i] = x;
+        } else if (x >= global) {
+            a.x[axis][i] = x - global;
+        }
+    });
+}
+
+void pack_leaving(Backend backend, ParticleArrays a, int64_t m, const int* list, const int* flags, int* counters,
+                  float* out, int64_t side_capacity) {
+    parallel_for(backend, "pack leaving particles", m, [=] IRIS_CPU_GPU(int64_t t) {
+        int i = list[t];
+        int f = flags[i];
+        if (f != 1 && f != 2) return;
+        int side = f - 1;
+        int slot = atomic_increment(&counters[1 + side]);
+        float* o = out + (side * side_capacity + slot) * Species::kFloats;
+        o[0] = a.x[0][i];
+        o[1] = a.x[1][i];
+        o[2] = a.x[2][i];
+        o[3] = a.u[0][i];
+        o[4] = a.u[1][i];
+        o[5] = a.u[2][i];
+        o[6] = a.w[i];
+    });
+}
+
+// Holes below `keep` are filled with the kept particles at or above it; any pairing works, so
+// both lists are built with atomic appends in any order.
+void fill_holes(Backend backend, ParticleArrays a, int64_t count, int64_t m, const int* list, const int* flags,
+                int* holes, int* fillers, int* counters) {
+    int64_t keep = count - m;
+    parallel_for(backend, "list holes", m, [=] IRIS_CPU_GPU(int64_t t) {
+        int i = list[t];
+        if (i < keep) holes[atomic_increment(&counters[3])] = i;
+    });
+    parallel_for(backend, "list fillers", m, [=] IRIS_CPU_GPU(int64_t t) {
+        int64_t i = keep + t;
+        if (flags[i] == 0) fillers[atomic_increment(&counters[4])] = int(i);
+    });
+    // Both lists have the same length (the holes below keep = the kept particles above it).
+    parallel_for(backend, "fill holes", m, [=] IRIS_CPU_GPU(int64_t t) {
+        int n = counters[3];
+        if (t >= n) return;
+        int to = holes[t], from = fillers[t];
+        for (int c = 0; c < 3; ++c) {
+            a.x[c][to] = a.x[c][from];
+            a.u[c][to] = a.u[c][from];
+        }
+        a.w[to] = a.w[from];
+    });
+}
+
+}  // namespace
+
+void Species::load(const Layout& l, Box3 cells, int offset_y, const PlasmaLoad& p) {
+    int64_t n = cells.volume() * p.ppc;
+    if (n <= 0) return;
+    reserve(count_ + n);
+    load_kernel(backend_, arrays(), count_, l, cells, offset_y, p);
+    count_ += n;
+    remove_empty();
+}
+
+void Species::remove_empty() {
+    if (count_ == 0) return;
+    counters_.zero();
+    flag_empty(backend_, arrays(), count_, flags_.data(), list_.data(), counters_.data());
+    int counts[8];
+    counters_.download(counts, 8);
+    if (counts[0]) compact(counts[0]);
+}
+
+void Species::compact(int64_t m) {
+    fill_holes(backend_, arrays(), count_, m, list_.data(), flags_.data(), fill_.data(), fill_.data() + m, counters_.data());
+    count_ -= m;
+}
+
+void Species::append(const std::vector<float>& packed) {
+    int64_t n = int64_t(packed.size()) / kFloats;
+    if (n == 0) return;
+    reserve(count_ + n);
+    std::vector<float> column(static_cast<size_t>(n));
+    for (int f = 0; f < kFloats; ++f) {
+        for (int64_t i = 0; i < n; ++i) column[size_t(i)] = packed[size_t(i * kFloats + f)];
+        detail::copy(backend_, data_[f].data() + count_, Backend::cpu, column.data(), size_t(n) * sizeof(float));
+    }
+    count_ += n;
+}
+
+void Species::migrate(Domain& d) {
+    const Layout& l = d.layout();
+    for (int axis = 0; axis < 3; ++axis) {
+        float global = float(d.global_cells()[axis]);
+        int low = d.neighbor(axis, 0);
+        if (low == d.rank() && count_) {  // periodic over one rank
+            wrap_only(backend_, arrays(), count_, axis, global);
+            continue;
+        }
+        if (low == d.rank()) continue;
+        int64_t m = 0;
+        int counts[8] = {0};
+        if (count_) {
+            counters_.zero();
+            bool at_low = d.at_boundary(axis, 0), at_high = d.at_boundary(axis, 1);
+            flag_leaving(backend_, arrays(), count_, axis, float(l.lo[axis]), float(l.lo[axis] + l.cells[axis]), global,
+                         at_low && d.neighbor(axis, 0) < 0, at_high && d.neighbor(axis, 1) < 0,
+                         at_low && d.neighbor(axis, 0) >= 0, at_high && d.neighbor(axis, 1) >= 0, flags_.data(),
+                         list_.data(), counters_.data());
+            counters_.download(counts, 8);
+            m = counts[0];
+        }
+        std::vector<float> send[2];
+        if (m) {
+            if (send_.size() < size_t(2 * m * kFloats)) send_ = Buffer<float>(backend_, size_t(2 * m * kFloats));
+            pack_leaving(backend_, arrays(), m, list_.data(), flags_.data(), counters_.data(), send_.data(), m);
+            counters_.download(counts, 8);
+            for (int s = 0; s < 2; ++s) {
+                send[s].resize(size_t(counts[1 + s]) * kFloats);
+                if (counts[1 + s])
+                    detail::copy(Backend::cpu, send[s].data(), backend_, send_.data() + s * m * kFloats,
+                                 send[s].size() * sizeof(float));
+            }
+            compact(m);
+        }
+        append(d.exchange_particles(axis, send));
+    }
+}
+
+void Species::shift_y(float cells) {
+    if (!count_) return;
+    float* y = data_[1].data();
+    parallel_for(backend_, "shift particles", count_, [=] IRIS_CPU_GPU(int64_t i) { y[i] -= cells; });
+}
+
+namespace {
+
+template <int Order>
+void push_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, VectorField E, VectorField B, DepositTarget J,
+                 PushParams p, float weight_to_density) {
+    using S = Shape<Order>;
+    constexpr int support = S::support;
+    constexpr int W = support + 2;  // the Esirkepov window: old support plus one node each side
+    const float lo[3] = {float(l.lo.x - l.guard), float(l.lo.y - l.guard), float(l.lo.z - l.guard)};
+    const int64_t sy = l.stride(1), sz = l.stride(2), volume = l.volume();
+    const float lo0 = lo[0], lo1 = lo[1], lo2 = lo[2];
+    parallel_for(backend, "push and deposit", count, [=] IRIS_CPU_GPU(int64_t i) {
+        // Storage coordinates of the particle.
+        float s0[3] = {a.x[0][i] - lo0, a.x[1][i] - lo1, a.x[2][i] - lo2};
+        int node[3], half[3];
+        float wn[3][support], wh[3][support];
+        IRIS_UNROLL
+        for (int c = 0; c < 3; ++c) {
+            node[c] = S::first_node(s0[c]);
+            S::weights(s0[c], node[c], wn[c]);
+            half[c] = S::first_node(s0[c] - 0.5f);
+            S::weights(s0[c] - 0.5f, half[c], wh[c]);
+        }
+        // Gather on the staggered grid: a component half a cell off along an axis takes the
+        // shifted weights there.
+        Vec3 e{0, 0, 0}, b{0, 0, 0};
+        IRIS_UNROLL
+        for (int kk = 0; kk < support; ++kk) {
+            IRIS_UNROLL
+            for (int jj = 0; jj < support; ++jj) {
+                IRIS_UNROLL
+                for (int ii = 0; ii < support; ++ii) {
+                    e.x += wh[0][ii] * wn[1][jj] * wn[2][kk] * E.c[0][l.index(half[0] + ii, node[1] + jj, node[2] + kk)];
+                    e.y += wn[0][ii] * wh[1][jj] * wn[2][kk] * E.c[1][l.index(node[0] + ii, half[1] + jj, node[2] + kk)];
+                    e.z += wn[0][ii] * wn[1][jj] * wh[2][kk] * E.c[2][l.index(node[0] + ii, node[1] + jj, half[2] + kk)];
+                    b.x += wn[0][ii] * wh[1][jj] * wh[2][kk] * B.c[0][l.index(node[0] + ii, half[1] + jj, half[2] + kk)];
+                    b.y += wh[0][ii] * wn[1][jj] * wh[2][kk] * B.c[1][l.index(half[0] + ii, node[1] + jj, half[2] + kk)];
+                    b.z += wh[0][ii] * wh[1][jj] * wn[2][kk] * B.c[2][l.index(half[0] + ii, half[1] + jj, node[2] + kk)];
+                }
+            }
+        }
+        Vec3 u{a.u[0][i], a.u[1][i], a.u[2][i]};
+        u = push(p.pusher, u, e, b, p.qm_dt2);
+        float inv_gamma = 1.0f / sqrtf(1.0f + dot(u, u));
+        float s1[3];
+        IRIS_UNROLL
+        for (int c = 0; c < 3; ++c) s1[c] = s0[c] + u[c] * inv_gamma * p.dt * p.inv_d[c];
+        a.u[0][i] = u.x;
+        a.u[1][i] = u.y;
+        a.u[2][i] = u.z;
+        a.x[0][i] = s1[0] + lo0;
+        a.x[1][i] = s1[1] + lo1;
+        a.x[2][i] = s1[2] + lo2;
+
+        // Esirkepov: shapes before (S0) and after (S1) the move on a common window starting one
+        // node below the old support; the current along an axis is the running sum of the
+        // decomposed density change W along it.
+        float S0[3][W], D[3][W];
+        int first[3];
+        IRIS_UNROLL
+        for (int c = 0; c < 3; ++c) {
+            first[c] = node[c] - 1;
+            float w1[support];
+            int n1 = S::first_node(s1[c]);
+            S::weights(s1[c], n1, w1);
+            int off = n1 - first[c];  // 0, 1 or 2
+            IRIS_UNROLL
+            for (int m = 0; m < W; ++m) {
+                float old_w = (m >= 1 && m <= support) ? wn[c][m - 1] : 0.0f;
+                float new_w = (m >= off && m < off + support) ? w1[m - off] : 0.0f;
+                S0[c][m] = old_w;
+                D[c][m] = new_w - old_w;
+            }
+        }
+        float* const jx_array = J.mine();
+        float* const jy_array = jx_array + volume;
+        float* const jz_array = jy_array + volume;
+        const float rho = a.w[i] * weight_to_density;
+        const float jx = -rho / (p.dt * p.inv_d[0]), jy = -rho / (p.dt * p.inv_d[1]), jz = -rho / (p.dt * p.inv_d[2]);
+        const float third = 1.0f / 3.0f;
+        // J_x
+        IRIS_UNROLL
+        for (int k = 0; k < W; ++k) {
+            IRIS_UNROLL
+            for (int j = 0; j < W; ++j) {
+                float wyz = S0[1][j] * S0[2][k] + 0.5f * D[1][j] * S0[2][k] + 0.5f * S0[1][j] * D[2][k] + third * D[1][j] * D[2][k];
+                if (wyz == 0.0f) continue;
+                float acc = 0;
+                int64_t base = l.index(first[0], first[1] + j, first[2] + k);
+                IRIS_UNROLL
+                for (int m = 0; m < W - 1; ++m) {
+                    acc += D[0][m] * wyz;
+                    if (acc != 0.0f) DepositTarget::add(jx_array, base + m, jx * acc);
+                }
+            }
+        }
+        // J_y
+        IRIS_UNROLL
+        for (int k = 0; k < W; ++k) {
+            IRIS_UNROLL
+            for (int m = 0; m < W; ++m) {
+                float wxz = S0[0][m] * S0[2][k] + 0.5f * D[0][m] * S0[2][k] + 0.5f * S0[0][m] * D[2][k] + third * D[0][m] * D[2][k];
+                if (wxz == 0.0f) continue;
+                float acc = 0;
+                int64_t base = l.index(first[0] + m, first[1], first[2] + k);
+                IRIS_UNROLL
+                for (int j = 0; j < W - 1; ++j) {
+                    acc += D[1][j] * wxz;
+                    if (acc != 0.0f) DepositTarget::add(jy_array, base + j * sy, jy * acc);
+                }
+            }
+        }
+        // J_z
+        IRIS_UNROLL
+        for (int j = 0; j < W; ++j) {
+            IRIS_UNROLL
+            for (int m = 0; m < W; ++m) {
+                float wxy = S0[0][m] * S0[1][j] + 0.5f * D[0][m] * S0[1][j] + 0.5f * S0[0][m] * D[1][j] + third * D[0][m] * D[1][j];
+                if (wxy == 0.0f) continue;
+                float acc = 0;
+                int64_t base = l.index(first[0] + m, first[1] + j, first[2]);
+                IRIS_UNROLL
+                for (int k = 0; k < W - 1; ++k) {
+                    acc += D[2][k] * wxy;
+                    if (acc != 0.0f) DepositTarget::add(jz_array, base + k * sz, jz * acc);
+                }
+            }
+        }
+    });
+}
+
+template <int Order>
+void density_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, float* out, int what, float shift,
+                    float mass, float charge_scale, float energy_scale) {
+    using S = Shape<Order>;
+    constexpr int support = S::support;
+    const float lo0 = float(l.lo.x - l.guard) + shift, lo1 = float(l.lo.y - l.guard) + shift,
+                lo2 = float(l.lo.z - l.guard) + shift;
+    parallel_for(backend, "deposit density", count, [=] IRIS_CPU_GPU(int64_t i) {
+        float s[3] = {a.x[0][i] - lo0, a.x[1][i] - lo1, a.x[2][i] - lo2};
+        int node[3];
+        float w[3][support];
+        for (int c = 0; c < 3; ++c) {
+            node[c] = S::first_node(s[c]);
+            S::weights(s[c], node[c], w[c]);
+        }
+        float value;
+        if (what == 0) {
+            value = a.w[i] * charge_scale;
+        } else {
+            float u2 = a.u[0][i] * a.u[0][i] + a.u[1][i] * a.u[1][i] + a.u[2][i] * a.u[2][i];
+            // γ - 1 = u²/(γ + 1) keeps its digits for slow particles.
+            value = a.w[i] * energy_scale * mass * u2 / (sqrtf(1.0f + u2) + 1.0f);
+        }
+        for (int k = 0; k < support; ++k)
+            for (int j = 0; j < support; ++j)
+                for (int m = 0; m < support; ++m)
+                    atomic_add(&out[l.index(node[0] + m, node[1] + j, node[2] + k)], value * w[0][m] * w[1][j] * w[2][k]);
+    });
+}
+
+}  // namespace
+
+void push_and_deposit(Species& s, Fields& f, const PushParams& p) {
+    if (!s.pushed() || s.count() == 0) return;
+    PushParams q = p;
+    q.qm_dt2 = float(s.charge() / s.mass()) * 0.5f * p.dt;
+    float weight_to_density = float(s.charge()) * p.charge_density;
+    DepositTarget target{f.j.data(), 3 * f.layout.volume()};
+    if (p.shape == 1)
+        push_kernel<1>(s.backend(), s.arrays(), s.count(), f.layout, f.view(f.e), f.view(f.b), target, q, weight_to_density);
+    else
+        push_kernel<2>(s.backend(), s.arrays(), s.count(), f.layout, f.view(f.e), f.view(f.b), target, q, weight_to_density);
+}
+
+void deposit_density(Species& s, const Layout& l, float* out, int what, float shift, int shape, float charge_density,
+                     float energy_density) {
+    if (s.count() == 0) return;
+    float charge_scale = float(s.charge()) * charge_density;
+    if (shape == 1)
+        density_kernel<1>(s.backend(), s.arrays(), s.count(), l, out, what, shift, float(s.mass()), charge_scale, energy_density);
+    else
+        density_kernel<2>(s.backend(), s.arrays(), s.count(), l, out, what, shift, float(s.mass()), charge_scale, energy_density);
+}
+
+double kinetic_energy(Species& s, Buffer<double>& scratch) {
+    ParticleArrays a = s.arrays();
+    float mass = float(s.mass());
+    return reduce_sum(s.backend(), s.count(), [=] IRIS_CPU_GPU(int64_t i) {
+        double u2 = double(a.u[0][i]) * a.u[0][i] + double(a.u[1][i]) * a.u[1][i] + double(a.u[2][i]) * a.u[2][i];
+        return double(a.w[i]) * mass * u2 / (sqrt(1.0 + u2) + 1.0);
+    }, scratch);
+}
+
+}  // namespace iris::sim

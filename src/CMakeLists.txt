@@ -34,3 +34,9 @@ target_link_libraries(iris_net PUBLIC iris_core nlohmann_json::nlohmann_json Thr
 # The in situ visualization plugin: simulation fields -> renderer -> compositor -> link to the server.
 add_library(iris_insitu STATIC insitu/steering.cpp insitu/visualization.cpp)
 target_link_libraries(iris_insitu PUBLIC iris_composite iris_net)
+
+# The PIC simulation (issue 4): knows nothing of rendering; depends on exec and MPI only.
+add_library(iris_sim STATIC sim/config.cpp sim/domain.cpp sim/fields.cpp sim/species.cpp sim/laser.cpp
+  sim/simulation.cpp sim/diagnostics.cpp sim/output.cpp sim/plugin_host.cpp)
+iris_kernel_sources(sim/domain.cpp sim/fields.cpp sim/species.cpp sim/laser.cpp sim/simulation.cpp)
+target_link_libraries(iris_sim PUBLIC iris_exec MPI::MPI_CXX)

@@ -1,9 +1,43 @@
 #!/bin/bash
-# The main job, for now: iris-render on the built-in laser-wakefield-like example.
+# The main job: iris-server, a small laser-wakefield simulation over several MPI ranks with the
+# visualization plugin, and the URL to open. Ctrl-C stops everything.
+#   scripts/demo.sh                         # GPU if there is one, else an interactive CPU size
+#   IRIS_HTTP_PORT=8080 IRIS_SIM_PORT=8100 IRIS_RANKS=4 scripts/demo.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
-out=${1:-wake.png}
-build/apps/iris-render --example wake --dims 96 192 96 --scene examples/wake.json --out "$out" --timings
-echo "wrote $out"
+
+http_port=${IRIS_HTTP_PORT:-8080}
+sim_port=${IRIS_SIM_PORT:-8100}
+token=${IRIS_TOKEN:-$(od -An -N12 -tx1 /dev/urandom | tr -d ' \n')}
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader
+if command -v nvidia-smi > /dev/null && nvidia-smi -L > /dev/null 2>&1 && build/apps/iris-sim --help 2>&1 | grep -q cuda; then
+  ranks=${IRIS_RANKS:-2}; backend=cuda; grid="128 512 128"; size="1024 768"
+else
+  ranks=${IRIS_RANKS:-4}; backend=cpu; grid="32 128 32"; size="640 480"
+  export OMP_NUM_THREADS=1  # the ranks share the cores
+fi
+
+pids=()
+stop() {
+  trap - INT TERM EXIT
+  echo "stopping"
+  for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
+  wait 2> /dev/null || true
+}
+trap stop INT TERM EXIT
+
+build/apps/iris-server --sim-port "$sim_port" --http-port "$http_port" --token "$token" &
+pids+=($!)
+sleep 0.5
+read -r w h <<< "$size"
+mpirun --oversubscribe -np "$ranks" build/apps/iris-sim --scenario lwfa -d 1 "$ranks" 1 -g $grid -m -s 1000000 \
+  --backend "$backend" --progress 10 --output "${IRIS_OUTPUT:-demo-output}" \
+  --insitu.period 1 --insitu.serverport "$sim_port" --insitu.name lwfa \
+  --insitu.imagewidth "$w" --insitu.imageheight "$h" &
+pids+=($!)
+echo
+echo "Iris is running: open http://127.0.0.1:$http_port/?token=$token  (Ctrl-C stops)"
+echo
+wait -n "${pids[@]}"

@@ -1,7 +1,9 @@
 #!/bin/bash
 # The one way Iris is measured on the GPU machine (shared/device/README.md):
-#   scripts/gpu.sh build        here: configure with nvcc for sm_90, build, bundle the libraries into .gpu
-#   scripts/gpu.sh run [SETS]   there: the gpu-labelled tests, then iris-bench render (default: all)
+#   scripts/gpu.sh build        here: configure with nvcc for sm_90, build into .gpu/build, bundle the
+#                               libraries and the OpenMPI runtime, and pack it all into
+#                               .gpu-carry/bundle.tar.gz (the folder to name in the device's carry)
+#   scripts/gpu.sh run [SETS]   there: unpack, the gpu-labelled tests, then iris-bench render (default: all)
 # Logs go to $OUT (the device tool's folder that comes back) or ./gpu-logs.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -10,16 +12,21 @@ case "${1:-}" in
 build)
   cmake -S . -B .gpu/build -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 > /dev/null
   cmake --build .gpu/build -j"$(nproc)"
-  bash ../shared/device/bundle-libs.sh .gpu .gpu/build/apps/iris-render .gpu/build/apps/iris-bench .gpu/build/tests/iris_tests
-  # Only what runs there travels: no objects, archives or CMake's own scratch.
-  find .gpu/build \( -name '*.o' -o -name '*.a' \) -delete
-  find .gpu/build -name CMakeFiles -type d -prune -exec rm -rf {} +
-  rm -f .gpu/build/tests/iris_mpi_tests
-  du -sh .gpu
+  binaries=".gpu/build/apps/iris-render .gpu/build/apps/iris-bench .gpu/build/apps/iris-sim .gpu/build/tests/iris_tests
+            .gpu/build/tests/iris_mpi_tests $(ls .gpu/build/tests/sim/iris_sim_tests 2>/dev/null || true)"
+  bash ../shared/device/bundle-libs.sh .gpu $binaries
+  [ -d .gpu/mpi ] || bash ../shared/device/pack-mpi-runtime.sh .gpu/mpi
+  # Only what runs there travels: the binaries, ctest's files, the libraries; gzip shrinks the
+  # device code, so that everything fits the 64 MiB a call may carry.
+  mkdir -p .gpu-carry
+  files=$(cd .gpu/build && find . -name 'CTestTestfile.cmake' -o -name 'CMakeCache.txt' -o -name '*.sh' -o -name '*.json' | sed 's|^\./|.gpu/build/|')
+  tar -czf .gpu-carry/bundle.tar.gz $binaries $files .gpu/lib .gpu/mpi
+  du -sh .gpu-carry/bundle.tar.gz
   ;;
 run)
   logs=${OUT:-$here/gpu-logs}
   mkdir -p "$logs"
+  [ -f .gpu-carry/bundle.tar.gz ] && tar -xzf .gpu-carry/bundle.tar.gz
   export LD_LIBRARY_PATH=$here/.gpu/lib:${LD_LIBRARY_PATH:-}
   [ -f .gpu/mpi/env.sh ] && source .gpu/mpi/env.sh
   nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv,noheader | tee "$logs/card.txt"

@@ -27,6 +27,72 @@ T* grown(Buffer<T>& buffer, Backend backend, size_t count) {
     return buffer.data();
 }
 
+// The kernels, as free functions: nvcc's extended lambdas may not live in constructors or private
+// member functions.
+void interleave_records(Backend backend, PixelLayout l, long long pixels, float* records, const Vec4* rgba,
+                        const float* depth, const float* maximum) {
+    parallel_for(backend, "composite_interleave", pixels, [=] IRIS_CPU_GPU(long long i) {
+        float* d = records + i * l.floats_per_pixel;
+        if (l.mode == Mode::mip) {
+            d[0] = maximum[2 * i];
+            d[1] = maximum[2 * i + 1];
+            d[2] = depth[i];
+        } else {
+            d[0] = rgba[i].x;
+            d[1] = rgba[i].y;
+            d[2] = rgba[i].z;
+            d[3] = rgba[i].w;
+            d[4] = depth[i];
+        }
+    });
+}
+
+void flag_active_chunks(Backend backend, PixelLayout l, const float* records, long long lo, long long hi,
+                        long long chunk_count, uint8_t* flags) {
+    const int r = l.floats_per_pixel;
+    parallel_for(backend, "composite_active_chunks", chunk_count, [=] IRIS_CPU_GPU(long long c) {
+        long long end = lo + (c + 1) * kChunk < hi ? lo + (c + 1) * kChunk : hi;
+        uint8_t any = 0;
+        for (long long i = lo + c * kChunk; i < end && !any; ++i) any = record_active(l, records + i * r);
+        flags[c] = any;
+    });
+}
+
+void pack_chunks(Backend backend, PixelLayout l, bool half, const float* records, const Chunk* chunks,
+                 long long chunk_count, uint8_t* target) {
+    const int r = l.floats_per_pixel, bpp = wire_pixel_bytes(l, half);
+    parallel_for(backend, "composite_pack", chunk_count * kChunk, [=] IRIS_CPU_GPU(long long i) {
+        Chunk c = chunks[i / kChunk];
+        long long w = i % kChunk;
+        if (w < c.count) write_wire_pixel(l, half, records + (c.pixel + w) * r, target + c.offset + w * bpp);
+    });
+}
+
+void clear_records(Backend backend, PixelLayout l, long long count, float* records) {
+    parallel_for(backend, "composite_clear", count,
+                 [=] IRIS_CPU_GPU(long long i) { record_empty(l, records + i * l.floats_per_pixel); });
+}
+
+void blend_records(Backend backend, PixelLayout l, long long count, float* front, const float* back) {
+    const int r = l.floats_per_pixel;
+    parallel_for(backend, "composite_blend_own", count,
+                 [=] IRIS_CPU_GPU(long long i) { record_blend_behind(l, front + i * r, back + i * r); });
+}
+
+// target[pixel - base] = target over the chunk's pixels decoded from `payload`.
+void unpack_blend(Backend backend, PixelLayout l, bool half, const uint8_t* payload, const Chunk* chunks,
+                  long long chunk_count, float* target, long long base) {
+    const int r = l.floats_per_pixel, bpp = wire_pixel_bytes(l, half);
+    parallel_for(backend, "composite_unpack_blend", chunk_count * kChunk, [=] IRIS_CPU_GPU(long long i) {
+        Chunk c = chunks[i / kChunk];
+        long long w = i % kChunk;
+        if (w >= c.count) return;
+        float back[5];
+        read_wire_pixel(l, half, payload + c.offset + w * bpp, back);
+        record_blend_behind(l, target + (c.pixel + w - base) * r, back);
+    });
+}
+
 }  // namespace
 
 struct ResidentCompositor::Buffers {
@@ -54,24 +120,7 @@ public:
             return;
         }
         records_ = grown(b_.records, backend_, size_t(pixels_) * l.floats_per_pixel);
-        float* records = records_;
-        const Vec4* rgba = image.rgba;
-        const float* depth = image.depth;
-        const float* maximum = image.maximum;
-        parallel_for(backend_, "composite_interleave", pixels_, [=] IRIS_CPU_GPU(long long i) {
-            float* d = records + i * l.floats_per_pixel;
-            if (l.mode == Mode::mip) {
-                d[0] = maximum[2 * i];
-                d[1] = maximum[2 * i + 1];
-                d[2] = depth[i];
-            } else {
-                d[0] = rgba[i].x;
-                d[1] = rgba[i].y;
-                d[2] = rgba[i].z;
-                d[3] = rgba[i].w;
-                d[4] = depth[i];
-            }
-        });
+        interleave_records(backend_, l, pixels_, records_, image.rgba, image.depth, image.maximum);
     }
 
     PixelLayout layout() const { return layout_; }
@@ -87,14 +136,7 @@ public:
         flags_host_.assign(size_t(chunk_count), 1);
         if (options_.sparse && chunk_count > 0) {
             uint8_t* flags = grown(b_.flags, backend_, size_t(chunk_count));
-            const float* records = records_;
-            const long long lo = part.lo, hi = part.hi;
-            parallel_for(backend_, "composite_active_chunks", chunk_count, [=] IRIS_CPU_GPU(long long c) {
-                long long end = lo + (c + 1) * kChunk < hi ? lo + (c + 1) * kChunk : hi;
-                uint8_t any = 0;
-                for (long long i = lo + c * kChunk; i < end && !any; ++i) any = record_active(l, records + i * r);
-                flags[c] = any;
-            });
+            flag_active_chunks(backend_, l, records_, part.lo, part.hi, chunk_count, flags);
             detail::copy(Backend::cpu, flags_host_.data(), backend_, flags, size_t(chunk_count));
         }
         // Runs of consecutive active chunks, and the chunks with their place in the payload.
@@ -125,12 +167,7 @@ public:
             // On the CPU backend the kernel packs straight into the message; on the GPU into device
             // staging, then one copy to the pinned message.
             uint8_t* target = backend_ == Backend::cpu ? out.data() + head : grown(b_.staging, backend_, size_t(offset));
-            const float* records = records_;
-            parallel_for(backend_, "composite_pack", (long long)chunks_host_.size() * kChunk, [=] IRIS_CPU_GPU(long long i) {
-                Chunk c = chunks[i / kChunk];
-                long long w = i % kChunk;
-                if (w < c.count) write_wire_pixel(l, half, records + (c.pixel + w) * r, target + c.offset + w * bpp);
-            });
+            pack_chunks(backend_, l, half, records_, chunks, (long long)chunks_host_.size(), target);
             if (backend_ != Backend::cpu) detail::copy(Backend::cpu, out.data() + head, backend_, target, size_t(offset));
         }
         stats.bytes_sent += (long long)size;
@@ -151,18 +188,12 @@ public:
     void blend_received_into_records(engine::Region part) { blend_received(part, records_, 0); }
 
     void accumulate_begin(engine::Region keep) {
-        const PixelLayout l = layout_;
-        float* acc = grown(b_.accumulated, backend_, size_t(keep.hi - keep.lo) * l.floats_per_pixel);
-        parallel_for(backend_, "composite_clear", keep.hi - keep.lo,
-                     [=] IRIS_CPU_GPU(long long i) { record_empty(l, acc + i * l.floats_per_pixel); });
+        float* acc = grown(b_.accumulated, backend_, size_t(keep.hi - keep.lo) * layout_.floats_per_pixel);
+        clear_records(backend_, layout_, keep.hi - keep.lo, acc);
     }
     void accumulate_records(engine::Region keep) {
-        const PixelLayout l = layout_;
-        const int r = l.floats_per_pixel;
-        float* acc = b_.accumulated.data();
-        const float* records = records_ + keep.lo * r;
-        parallel_for(backend_, "composite_blend_own", keep.hi - keep.lo,
-                     [=] IRIS_CPU_GPU(long long i) { record_blend_behind(l, acc + i * r, records + i * r); });
+        blend_records(backend_, layout_, keep.hi - keep.lo, b_.accumulated.data(),
+                      records_ + keep.lo * layout_.floats_per_pixel);
     }
     void accumulate_received(engine::Region keep) { blend_received(keep, b_.accumulated.data(), keep.lo); }
     void accumulate_end(engine::Region keep) {
@@ -212,14 +243,7 @@ private:
             payload = staging;
         }
         Chunk* chunks = upload_chunks();
-        parallel_for(backend_, "composite_unpack_blend", (long long)chunks_host_.size() * kChunk, [=] IRIS_CPU_GPU(long long i) {
-            Chunk c = chunks[i / kChunk];
-            long long w = i % kChunk;
-            if (w >= c.count) return;
-            float back[5];
-            read_wire_pixel(l, half, payload + c.offset + w * bpp, back);
-            record_blend_behind(l, target + (c.pixel + w - base) * r, back);
-        });
+        unpack_blend(backend_, l, half, payload, chunks, (long long)chunks_host_.size(), target, base);
     }
 
     Backend backend_;

@@ -71,6 +71,7 @@ public:
         options.add_text("insitu.scene", "scene document (JSON) to start with", &scene_file_);
         options.add_text("insitu.compositor", "direct-send, binary-swap, radix-k or auto", &compositor_);
         options.add_integer("insitu.quality", "JPEG quality of streamed frames (1-100)", &quality_);
+        options.add_text("insitu.trace", "folder for a per-rank log of the steering messages applied", &trace_dir_);
     }
 
     bool load(sim::DataConnector& data) override {
@@ -117,6 +118,11 @@ public:
         renderer_ = std::make_unique<Renderer>(info_.backend);
         renderer_->set_domain(grid_, Brick{info_.local_lo, info_.local_hi});
         resident_ = std::make_unique<ResidentCompositor>(info_.backend);
+        if (!trace_dir_.empty()) {
+            std::string file = trace_dir_ + "/insitu-trace-" + std::to_string(rank_) + ".txt";
+            trace_ = std::fopen(file.c_str(), "w");
+            if (!trace_) throw Error("--insitu.trace: cannot write '" + file + "'");
+        }
         if (rank_ == 0) {
             net::SimLink::Options o;
             o.host = server_ip_;
@@ -153,6 +159,8 @@ public:
                              (unsigned long long)link_->frames_dropped());
         }
         link_.reset();
+        if (trace_) std::fclose(trace_);
+        trace_ = nullptr;
         resident_.reset();
         renderer_.reset();
         scratch_.clear();
@@ -173,6 +181,7 @@ private:
         bool scene_changed = false, state_changed = false;
         for (const net::Message& m : unpack(bytes)) {
             Applied a = apply_message(state_, m, sources_);
+            if (trace_) trace(m, a);
             scene_changed |= a.scene_changed;
             state_changed |= a.state_changed;
             if (rank_ == 0) {
@@ -322,6 +331,16 @@ private:
         bound_[name] = true;
     }
 
+    // One line per message applied on this rank: its number, name, payload checksum and outcome,
+    // so that tests can check that every rank took the same messages in the same order.
+    void trace(const net::Message& m, const Applied& a) {
+        uint64_t hash = 1469598103934665603ull;  // FNV-1a
+        for (uint8_t b : m.payload) hash = (hash ^ b) * 1099511628211ull;
+        std::fprintf(trace_, "%llu %s %zu %016llx %s\n", (unsigned long long)++traced_, net::message_name(m.id).c_str(),
+                     m.payload.size(), (unsigned long long)hash, a.error.empty() ? "ok" : "refused");
+        std::fflush(trace_);
+    }
+
     void write_png(int w, int h, const std::vector<uint8_t>& rgb) {
         char file[512];
         std::snprintf(file, sizeof file, "%s/insitu_%s_%06llu.png", info_.output_dir.c_str(), vis_name_.c_str(),
@@ -365,7 +384,9 @@ private:
 
     // Options.
     long long period_ = 0, start_ = 0, server_port_ = 0, width_ = 1024, height_ = 768, quality_ = 85;
-    std::string server_ip_ = "127.0.0.1", vis_name_, scene_file_, compositor_ = "auto";
+    std::string server_ip_ = "127.0.0.1", vis_name_, scene_file_, compositor_ = "auto", trace_dir_;
+    std::FILE* trace_ = nullptr;
+    unsigned long long traced_ = 0;
 
     sim::DataConnector* data_ = nullptr;
     sim::SimulationInfo info_;

@@ -29,3 +29,10 @@ add_library(iris_net STATIC net/message.cpp net/framing.cpp net/payloads.cpp net
 target_include_directories(iris_net PRIVATE ${TURBOJPEG_INCLUDE_DIR})
 target_link_libraries(iris_net PUBLIC iris_core nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PNG::PNG ${TURBOJPEG_LIBRARY})
+
+# The visualization server: Boost.Asio/Beast (header-only), no MPI, no CUDA.
+find_package(Boost 1.74 REQUIRED)
+add_library(iris_server STATIC server/registry.cpp server/simulation.cpp server/sessions.cpp server/server.cpp
+  server/client.cpp)
+target_link_libraries(iris_server PUBLIC iris_net Boost::boost Threads::Threads)
+target_compile_definitions(iris_server PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)

@@ -64,7 +64,7 @@ std::string SimLink::last_error() const {
 }
 
 void SimLink::queue_locked(Message message, bool frame) {
-    if (!connected_.load() || closing_) {
+    if ((!connected_.load() && !introducing_) || closing_) {
         (frame ? frames_dropped_ : messages_dropped_)++;
         return;
     }
@@ -207,20 +207,29 @@ bool SimLink::connect_once() {
     socket_ = fd;
     received_seq_ = 0;
     decoder_ = FrameDecoder();
-    // Under the lock, so that a message the caller sends from now on follows the introduction and
-    // none is lost between the introduction's snapshot and the link counting as connected.
-    std::lock_guard lock(mutex_);
+    // Messages sent while the introduction is being gathered are kept and go out after it: the
+    // caller sends after every change, so the last of them is never older than the snapshot.
+    // The callback runs without the link's lock, so it may take the caller's locks.
+    {
+        std::lock_guard lock(mutex_);
+        introducing_ = true;
+    }
     std::vector<Message> intro;
     try {
         if (introduction_) intro = introduction_();
     } catch (const std::exception& e) {
-        last_error_ = std::string("introduction: ") + e.what();
+        set_error(std::string("introduction: ") + e.what());
     }
+    std::lock_guard lock(mutex_);
+    introducing_ = false;
     ++connection_;
     applied_ = 0;
     connected_ = true;
     connections_++;
+    std::deque<Outgoing> held;
+    held.swap(messages_);
     for (Message& m : intro) queue_locked(std::move(m), m.id == MessageId::Image);
+    for (Outgoing& o : held) messages_.push_back(std::move(o));
     return true;
 }
 

@@ -37,7 +37,8 @@ public:
         std::chrono::milliseconds retry_min{100}, retry_max{5000};
     };
     // The introduction, asked for on the link's own thread after every connect: it must be safe
-    // to call from there (return a copy of state guarded by the caller's mutex).
+    // to call from there (return a copy of state guarded by the caller's mutex). It runs without
+    // the link's lock, so it may take the caller's locks; messages sent meanwhile follow it.
     using Introduction = std::function<std::vector<Message>()>;
 
     struct Received {
@@ -104,6 +105,7 @@ private:
     uint64_t connection_ = 0;                  // guarded by mutex_: the current connection's number
     std::string last_error_;                   // guarded by mutex_
     bool closing_ = false;                     // guarded by mutex_
+    bool introducing_ = false;                 // guarded by mutex_
     std::chrono::steady_clock::time_point close_deadline_;
 
     // Thread-owned state.

@@ -1,0 +1,371 @@
+#include "server/sessions.h"
+
+#include <boost/asio/bind_executor.hpp>
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "net/json_messages.h"
+#include "net/payloads.h"
+
+namespace iris::server {
+
+using json = nlohmann::json;
+using net::MessageId;
+
+namespace {
+
+std::string percent_decode(std::string_view s) {
+    std::string out;
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(uint8_t(s[i + 1])) && std::isxdigit(uint8_t(s[i + 2]))) {
+            out.push_back(char(std::stoi(std::string(s.substr(i + 1, 2)), nullptr, 16)));
+            i += 2;
+        } else {
+            out.push_back(s[i] == '+' ? ' ' : s[i]);
+        }
+    }
+    return out;
+}
+
+std::string query_value(std::string_view target, const std::string& key) {
+    size_t q = target.find('?');
+    if (q == std::string_view::npos) return "";
+    std::string_view query = target.substr(q + 1);
+    while (!query.empty()) {
+        size_t amp = query.find('&');
+        std::string_view pair = query.substr(0, amp);
+        size_t eq = pair.find('=');
+        if (pair.substr(0, eq) == key) return eq == std::string_view::npos ? "" : percent_decode(pair.substr(eq + 1));
+        if (amp == std::string_view::npos) break;
+        query = query.substr(amp + 1);
+    }
+    return "";
+}
+
+std::string_view path_of(std::string_view target) { return target.substr(0, target.find('?')); }
+
+// Compares in time independent of where the strings differ, so the token cannot be guessed byte by byte.
+bool same_secret(const std::string& a, const std::string& b) {
+    if (a.size() != b.size()) return false;
+    unsigned char diff = 0;
+    for (size_t i = 0; i < a.size(); ++i) diff |= uint8_t(a[i] ^ b[i]);
+    return diff == 0;
+}
+
+const char* mime_type(const std::filesystem::path& path) {
+    std::string ext = path.extension().string();
+    if (ext == ".html" || ext == ".htm") return "text/html; charset=utf-8";
+    if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
+    if (ext == ".css") return "text/css; charset=utf-8";
+    if (ext == ".json" || ext == ".map") return "application/json";
+    if (ext == ".svg") return "image/svg+xml";
+    if (ext == ".png") return "image/png";
+    if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
+    if (ext == ".ico") return "image/x-icon";
+    if (ext == ".wasm") return "application/wasm";
+    if (ext == ".txt" || ext == ".md") return "text/plain; charset=utf-8";
+    return "application/octet-stream";
+}
+
+http::response<http::string_body> plain(http::status status, const http::request<http::string_body>& request, std::string body) {
+    http::response<http::string_body> r{status, request.version()};
+    r.set(http::field::server, "iris-server");
+    r.set(http::field::content_type, "text/plain; charset=utf-8");
+    r.keep_alive(request.keep_alive());
+    r.body() = std::move(body) + "\n";
+    r.prepare_payload();
+    return r;
+}
+
+// A file under the web folder, or nothing: the path must stay inside it after resolving links.
+std::optional<std::filesystem::path> web_file(const std::string& root, std::string_view path) {
+    if (root.empty() || path.empty() || path[0] != '/') return std::nullopt;
+    std::string relative(path.substr(1));
+    if (relative.empty() || relative.back() == '/') relative += "index.html";
+    if (relative.find("..") != std::string::npos || relative.find('\\') != std::string::npos ||
+        relative.find('%') != std::string::npos || relative.find('\0') != std::string::npos)
+        return std::nullopt;
+    std::error_code ec;
+    std::filesystem::path base = std::filesystem::canonical(root, ec);
+    if (ec) return std::nullopt;
+    std::filesystem::path file = std::filesystem::weakly_canonical(base / relative, ec);
+    if (ec) return std::nullopt;
+    auto [b, f] = std::mismatch(base.begin(), base.end(), file.begin(), file.end());
+    if (b != base.end()) return std::nullopt;
+    if (!std::filesystem::is_regular_file(file, ec)) return std::nullopt;
+    return file;
+}
+
+}  // namespace
+
+void WebContext::add(const std::shared_ptr<ViewerSession>& viewer) {
+    std::lock_guard lock(mutex);
+    std::erase_if(viewers, [](const auto& w) { return w.expired(); });
+    viewers.push_back(viewer);
+}
+
+std::vector<std::shared_ptr<ViewerSession>> WebContext::live() {
+    std::lock_guard lock(mutex);
+    std::vector<std::shared_ptr<ViewerSession>> out;
+    for (auto& w : viewers)
+        if (auto v = w.lock()) out.push_back(v);
+    return out;
+}
+
+// --- HTTP ----------------------------------------------------------------------------------------
+
+HttpSession::HttpSession(tcp::socket socket, WebContext& context) : stream_(std::move(socket)), context_(context) {}
+
+void HttpSession::run() {
+    asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->read(); });
+}
+
+void HttpSession::read() {
+    parser_.emplace();
+    parser_->header_limit(kMaxRequestBytes);
+    parser_->body_limit(kMaxRequestBytes);
+    stream_.expires_after(std::chrono::seconds(30));  // a client that sends nothing is let go
+    http::async_read(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, size_t) { self->on_read(ec); });
+}
+
+void HttpSession::on_read(beast::error_code ec) {
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == asio::error::operation_aborted ||
+        ec == asio::error::connection_reset) {
+        stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+        return;
+    }
+    if (ec) {
+        // A request over the limits or not HTTP: one answer, then the connection closes.
+        http::request<http::string_body> none;
+        auto r = plain(ec == http::error::header_limit || ec == http::error::body_limit ? http::status::payload_too_large
+                                                                                         : http::status::bad_request,
+                       none, "bad request: " + ec.message());
+        r.keep_alive(false);
+        return respond(std::move(r));
+    }
+    http::request<http::string_body> request = parser_->release();
+    if (websocket::is_upgrade(request) && path_of(request.target()) == "/ws") return upgrade(std::move(request));
+    respond(answer(request));
+}
+
+http::response<http::string_body> HttpSession::answer(const http::request<http::string_body>& request) {
+    std::string_view path = path_of(request.target());
+    if (request.method() != http::verb::get && request.method() != http::verb::head)
+        return plain(http::status::not_found, request, "not found");
+    if (path == "/api/simulations") {
+        json list = json::array();
+        for (const SimulationSummary& s : context_.registry.list()) list.push_back(to_json(s));
+        http::response<http::string_body> r{http::status::ok, request.version()};
+        r.set(http::field::server, "iris-server");
+        r.set(http::field::content_type, "application/json");
+        r.set(http::field::cache_control, "no-store");
+        r.keep_alive(request.keep_alive());
+        r.body() = list.dump();
+        r.prepare_payload();
+        return r;
+    }
+    if (path == "/ws") return plain(http::status::bad_request, request, "/ws takes a WebSocket upgrade");
+    std::optional<std::filesystem::path> file = web_file(context_.settings.web_dir, path);
+    if (!file) return plain(http::status::not_found, request, "not found");
+    std::error_code size_error;
+    if (std::filesystem::file_size(*file, size_error) > (64u << 20)) return plain(http::status::not_found, request, "not found");
+    std::ifstream in(*file, std::ios::binary);
+    std::ostringstream content;
+    content << in.rdbuf();
+    http::response<http::string_body> r{http::status::ok, request.version()};
+    r.set(http::field::server, "iris-server");
+    r.set(http::field::content_type, mime_type(*file));
+    r.set("X-Content-Type-Options", "nosniff");
+    r.set(http::field::cache_control, "no-cache");
+    r.keep_alive(request.keep_alive());
+    r.body() = content.str();
+    r.prepare_payload();
+    if (request.method() == http::verb::head) r.body().clear();
+    return r;
+}
+
+void HttpSession::respond(http::response<http::string_body> response) {
+    auto shared = std::make_shared<http::response<http::string_body>>(std::move(response));
+    http::async_write(stream_, *shared, [self = shared_from_this(), shared](beast::error_code ec, size_t) {
+        if (ec || !shared->keep_alive()) {
+            self->stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+            return;
+        }
+        self->read();
+    });
+}
+
+void HttpSession::upgrade(http::request<http::string_body> request) {
+    std::string target(request.target());
+    std::string name = query_value(target, "sim");
+    std::string token = query_value(target, "token");
+    bool steer = !context_.settings.token.empty() && same_secret(token, context_.settings.token);
+    if (!token.empty() && !steer) {
+        auto r = plain(http::status::forbidden, request, "wrong token");
+        r.keep_alive(false);
+        return respond(std::move(r));
+    }
+    if (context_.settings.viewers_need_token && !steer) {
+        auto r = plain(http::status::forbidden, request, "this server admits only clients with the token");
+        r.keep_alive(false);
+        return respond(std::move(r));
+    }
+    std::shared_ptr<Simulation> simulation = context_.registry.find(name);
+    if (!simulation) {
+        auto r = plain(http::status::not_found, request, "no simulation named '" + name + "' is connected");
+        r.keep_alive(false);
+        return respond(std::move(r));
+    }
+    stream_.expires_never();  // the WebSocket keeps its own timeouts
+    auto viewer = std::make_shared<ViewerSession>(std::move(stream_), simulation, steer);
+    context_.add(viewer);
+    viewer->run(std::move(request));
+}
+
+// --- WebSocket -----------------------------------------------------------------------------------
+
+ViewerSession::ViewerSession(beast::tcp_stream stream, std::shared_ptr<Simulation> simulation, bool may_steer)
+    : ws_(std::move(stream)), simulation_(std::move(simulation)), may_steer_(may_steer) {}
+
+void ViewerSession::run(http::request<http::string_body> request) {
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& r) { r.set(http::field::server, "iris-server"); }));
+    ws_.read_message_max(kMaxTextMessage);
+    ws_.auto_fragment(false);
+    auto shared = std::make_shared<http::request<http::string_body>>(std::move(request));
+    ws_.async_accept(*shared, asio::bind_executor(ws_.get_executor(), [self = shared_from_this(), shared](beast::error_code ec) {
+        if (ec) return self->end();
+        self->open_ = true;
+        self->simulation_->attach(self);
+        self->read();
+        self->write();
+    }));
+}
+
+void ViewerSession::read() {
+    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, size_t) {
+        if (ec) return self->end();  // closed, lost, or a message over the limit (WebSocket 1009)
+        if (!self->ws_.got_text()) {
+            self->reply_error("binary messages are not accepted; send JSON text");
+        } else {
+            self->handle(beast::buffers_to_string(self->buffer_.data()));
+        }
+        self->buffer_.consume(self->buffer_.size());
+        self->read();
+    });
+}
+
+void ViewerSession::reply_error(const std::string& line) {
+    ++errors_;
+    send_text(std::make_shared<const std::string>(json{{"type", "Error"}, {"message", line}}.dump()));
+}
+
+void ViewerSession::handle(const std::string& text) {
+    try {
+        json j = net::parse_json_object(text, "message");
+        if (!j.contains("type") || !j["type"].is_string()) throw net::ProtocolError("message: \"type\" must name a message");
+        const std::string type = j["type"].get<std::string>();
+        if (type == "Quality") {
+            const json& v = j.contains("value") ? j["value"] : json();
+            if (!v.is_object() || !v.contains("quality") || !v["quality"].is_number_integer() || v["quality"].get<int64_t>() < 1 ||
+                v["quality"].get<int64_t>() > 100)
+                throw net::ProtocolError("Quality: value must be {\"quality\": 1…100, \"adaptive\": true|false}");
+            for (auto it = v.begin(); it != v.end(); ++it)
+                if (it.key() != "quality" && it.key() != "adaptive") throw net::ProtocolError("Quality: unknown key \"" + it.key() + "\"");
+            bool adaptive = true;
+            if (v.contains("adaptive")) {
+                if (!v["adaptive"].is_boolean()) throw net::ProtocolError("Quality: \"adaptive\" must be true or false");
+                adaptive = v["adaptive"].get<bool>();
+            }
+            return simulation_->set_quality(shared_from_this(), int(v["quality"].get<int64_t>()), adaptive);
+        }
+        net::Message m = net::message_from_json(j);
+        if (m.id == MessageId::Error) return;  // a client's report needs no answer; answering could echo
+        if (m.id == MessageId::RequestImage)
+            return simulation_->request_image(shared_from_this(), net::decode_image_request(m).format);
+        if (!net::may_send(net::Sender::server, m.id) || m.id == MessageId::StreamSettings || m.id == MessageId::CloseConnection)
+            throw net::ProtocolError(type + ": not a message a client may send");
+        simulation_->steer(shared_from_this(), std::move(m));
+    } catch (const net::ProtocolError& e) {
+        reply_error(e.what());
+    }
+}
+
+void ViewerSession::send_text(Text text) {
+    asio::post(ws_.get_executor(), [self = shared_from_this(), text = std::move(text)] {
+        if (self->ended_) return;
+        if (self->texts_.size() >= kMaxQueuedTexts) {
+            // Frames are replaced, texts are not: a client this far behind is let go rather than
+            // let its queue grow.
+            // A close frame would wait behind the unread data, so the connection is cut.
+            std::fprintf(stderr, "viewer: cutting off a client that does not read its messages\n");
+            beast::error_code ec;
+            beast::get_lowest_layer(self->ws_).socket().close(ec);
+            return self->end();
+        }
+        self->texts_.push_back(std::move(text));
+        self->write();
+    });
+}
+
+void ViewerSession::send_frame(Bytes frame, bool requested) {
+    asio::post(ws_.get_executor(), [self = shared_from_this(), frame = std::move(frame), requested] {
+        if (self->ended_) return;
+        (requested ? self->requested_ : self->frame_) = frame;  // latest frame wins
+        self->write();
+    });
+}
+
+void ViewerSession::write() {
+    if (!open_ || writing_ || ended_) return;
+    bool text = !texts_.empty();
+    std::shared_ptr<const void> hold;
+    asio::const_buffer buffer;
+    if (text) {
+        Text t = std::move(texts_.front());
+        texts_.pop_front();
+        buffer = asio::buffer(*t);
+        hold = t;
+    } else if (requested_ || frame_) {
+        Bytes b;
+        if (requested_) b = std::exchange(requested_, nullptr);
+        else b = std::exchange(frame_, nullptr);
+        buffer = asio::buffer(*b);
+        hold = b;
+    } else {
+        return;
+    }
+    writing_ = true;
+    ws_.text(text);
+    ws_.async_write(buffer, [self = shared_from_this(), hold](beast::error_code ec, size_t) {
+        self->writing_ = false;
+        if (ec) return self->end();
+        self->write();
+    });
+}
+
+void ViewerSession::close() {
+    asio::post(ws_.get_executor(), [self = shared_from_this()] {
+        if (self->ended_ || !self->open_) return;
+        self->texts_.clear();
+        self->frame_.reset();
+        self->requested_.reset();
+        self->ws_.async_close(websocket::close_code::going_away, [self](beast::error_code) { self->end(); });
+    });
+}
+
+void ViewerSession::end() {
+    if (ended_) return;
+    ended_ = true;
+    texts_.clear();
+    frame_.reset();
+    requested_.reset();
+    simulation_->detach(this);
+}
+
+}  // namespace iris::server

@@ -1,0 +1,407 @@
+#include "server/simulation.h"
+
+#include <boost/asio/bind_executor.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/write.hpp>
+
+#include <cstdio>
+#include <cstring>
+
+#include "net/json_messages.h"
+
+namespace iris::server {
+
+using json = nlohmann::json;
+using net::MessageId;
+
+namespace {
+Text text_of(const json& j) { return std::make_shared<const std::string>(j.dump()); }
+json error_json(const std::string& line) { return {{"type", "Error"}, {"message", line}}; }
+
+bool moves_camera(const net::Message& m) {
+    if (m.id == MessageId::CameraPosition || m.id == MessageId::CameraFocalPoint) return true;
+    if (m.id != MessageId::SceneUpdate) return false;
+    std::string_view text(reinterpret_cast<const char*>(m.payload.data()), m.payload.size());
+    return text.find("\"camera\"") != std::string_view::npos;
+}
+}  // namespace
+
+Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& settings)
+    : socket_(std::move(socket)),
+      strand_(asio::make_strand(socket_.get_executor())),
+      registry_(registry),
+      settings_(settings),
+      preview_timer_(strand_),
+      quality_(settings.quality) {
+    boost::system::error_code ec;
+    auto remote = socket_.remote_endpoint(ec);
+    peer_ = ec ? "?" : remote.address().to_string() + ":" + std::to_string(remote.port());
+    socket_.set_option(tcp::no_delay(true), ec);
+}
+
+void Simulation::start() {
+    asio::post(strand_, [self = shared_from_this()] { self->read(); });
+}
+
+void Simulation::log(const std::string& line) {
+    std::string text = "sim " + (name_.empty() ? peer_ : name_) + ": " + line + "\n";
+    std::fputs(text.c_str(), stderr);
+}
+
+void Simulation::read() {
+    socket_.async_read_some(asio::buffer(read_buffer_),
+                            asio::bind_executor(strand_, [self = shared_from_this()](boost::system::error_code ec, size_t n) {
+                                if (ec) {
+                                    self->finish(ec == asio::error::eof ? "the simulation closed its connection"
+                                                                        : "the connection was lost (" + ec.message() + ")");
+                                    return;
+                                }
+                                self->on_read(n);
+                            }));
+}
+
+void Simulation::on_read(size_t bytes) {
+    if (finished_) return;
+    decoder_.feed(read_buffer_.data(), bytes);
+    for (;;) {
+        net::FrameDecoder::Result r = decoder_.next();
+        if (r.status == net::FrameDecoder::Status::need_more) break;
+        if (r.status == net::FrameDecoder::Status::skipped) {
+            reply_error(r.error);
+            continue;
+        }
+        if (r.status == net::FrameDecoder::Status::fatal) {
+            // The stream cannot be resynchronised: say why, then close this connection only.
+            reply_error(r.error);
+            close_after_write_ = true;
+            close_reason_ = "closed after a protocol error: " + r.error;
+            return;
+        }
+        handle(std::move(r.message));
+        if (finished_ || close_after_write_) return;
+    }
+    read();
+}
+
+void Simulation::reply_error(const std::string& line) {
+    if (errors_logged_++ < 20) log("refused: " + line);
+    queue(net::make_error(line));
+}
+
+void Simulation::handle(net::Message m) {
+    if (name_.empty()) {
+        if (m.id == MessageId::VisName) return introduce(m);
+        if (m.id != MessageId::Error) reply_error(net::message_name(m.id) + ": send VisName first");
+        return;
+    }
+    if (m.id == MessageId::Image) {
+        try {
+            on_frame(m);
+        } catch (const net::ProtocolError& e) {
+            reply_error(e.what());
+        }
+        return;
+    }
+    try {
+        net::validate(m, net::Sender::simulation);
+    } catch (const net::ProtocolError& e) {
+        if (m.id == MessageId::Error) log(std::string("sent a malformed Error: ") + e.what());  // never answered
+        else reply_error(e.what());
+        return;
+    }
+    switch (m.id) {
+    case MessageId::VisName: reply_error("VisName: already introduced as " + name_); break;
+    case MessageId::ImageSize: {
+        net::ImageSize size = net::decode_image_size(m);
+        width_ = size.width;
+        height_ = size.height;
+        broadcast(simulation_message());
+        break;
+    }
+    case MessageId::TimeStep: step_ = net::decode_time_step(m); break;
+    case MessageId::AvailableDataSource: {
+        std::string source = net::decode_text(m);
+        if (std::find(sources_.begin(), sources_.end(), source) == sources_.end()) {
+            if (sources_.size() >= kMaxSources) {
+                reply_error("AvailableDataSource: more than " + std::to_string(kMaxSources) + " sources");
+                break;
+            }
+            sources_.push_back(source);
+        }
+        broadcast({{"type", "AvailableDataSource"}, {"value", source}});
+        break;
+    }
+    case MessageId::VisibleSimulationArea: {
+        net::Box box = net::decode_box(m);
+        std::copy(box.begin(), box.end(), area_.begin());
+        have_area_ = true;
+        broadcast(simulation_message());
+        break;
+    }
+    case MessageId::SceneState: {
+        scene_text_.assign(m.payload.begin(), m.payload.end());
+        scene_ = parse_scene(scene_text_);  // validate() parsed it already
+        broadcast({{"type", "SceneState"}, {"value", json::parse(scene_text_)}});
+        break;
+    }
+    case MessageId::SimState: {
+        state_ = net::decode_sim_state(m);
+        have_state_ = true;
+        step_ = state_.step;
+        broadcast({{"type", "SimState"}, {"value", net::to_json(state_)}});
+        break;
+    }
+    case MessageId::Error: {
+        std::string line = net::decode_text(m);
+        log("reports: " + line);
+        broadcast(error_json("simulation: " + line));
+        break;
+    }
+    case MessageId::CloseConnection: finish("the simulation ended"); return;
+    default: break;  // validate() let through only the messages above
+    }
+    update_summary();
+}
+
+void Simulation::introduce(const net::Message& m) {
+    std::string name;
+    try {
+        net::validate(m, net::Sender::simulation);
+        name = net::decode_text(m);
+    } catch (const net::ProtocolError& e) {
+        reply_error(e.what());
+        return;
+    }
+    if (!registry_.claim(name, shared_from_this())) {
+        reply_error("VisName: the name " + name + " is in use by a connected simulation");
+        close_after_write_ = true;
+        close_reason_ = "refused: the name " + name + " is in use";
+        return;
+    }
+    name_ = name;
+    update_summary();
+    log("connected from " + peer_);
+    send_stream_settings(false);
+}
+
+void Simulation::on_frame(const net::Message& m) {
+    net::ImageView view = net::decode_image(m);
+    auto now = std::chrono::steady_clock::now();
+    frame_times_.push_back(now);
+    while (!frame_times_.empty() && now - frame_times_.front() > std::chrono::seconds(1)) frame_times_.pop_front();
+    json header = view.header_json;
+    header["fps"] = double(frame_times_.size());
+    std::string text = header.dump();
+    // One buffer per frame in the WebSocket form, shared by every viewer that sends it.
+    auto frame = std::make_shared<std::vector<uint8_t>>();
+    frame->resize(4 + text.size() + view.bytes.size());
+    uint32_t length = uint32_t(text.size());
+    std::memcpy(frame->data(), &length, 4);
+    std::memcpy(frame->data() + 4, text.data(), text.size());
+    std::memcpy(frame->data() + 4 + text.size(), view.bytes.data(), view.bytes.size());
+    step_ = view.header.step;
+    update_summary();
+    if (view.header.request != 0) {
+        auto it = requests_.find(view.header.request);
+        if (it != requests_.end()) {
+            if (auto viewer = it->second.lock()) viewer->send_frame(frame, true);
+            requests_.erase(it);
+            return;
+        }
+    }
+    latest_frame_ = frame;
+    for (auto& weak : viewers_)
+        if (auto viewer = weak.lock()) viewer->send_frame(frame, false);
+}
+
+void Simulation::queue(const net::Message& m) {
+    if (finished_) return;
+    auto bytes = std::make_shared<std::vector<uint8_t>>(net::encode_frame(m));
+    outgoing_bytes_ += bytes->size();
+    outgoing_.push_back(std::move(bytes));
+    ++sent_;
+    write();
+}
+
+void Simulation::write() {
+    if (writing_ || outgoing_.empty() || finished_) return;
+    writing_ = true;
+    asio::async_write(socket_, asio::buffer(*outgoing_.front()),
+                      asio::bind_executor(strand_, [self = shared_from_this()](boost::system::error_code ec, size_t) {
+                          self->writing_ = false;
+                          if (ec) return self->finish("the connection was lost (" + ec.message() + ")");
+                          self->outgoing_bytes_ -= self->outgoing_.front()->size();
+                          self->outgoing_.pop_front();
+                          if (self->outgoing_.empty() && self->close_after_write_) return self->finish(self->close_reason_);
+                          self->write();
+                      }));
+}
+
+void Simulation::finish(const std::string& why) {
+    if (finished_) return;
+    finished_ = true;
+    log(why);
+    if (!name_.empty()) {
+        SimulationSummary last;
+        {
+            std::lock_guard lock(summary_mutex_);
+            last = summary_;
+        }
+        registry_.finish(name_, this, last);
+        broadcast({{"type", "Closed"}, {"message", why}});
+    }
+    viewers_.clear();
+    requests_.clear();
+    latest_frame_.reset();
+    outgoing_.clear();
+    preview_timer_.cancel();
+    boost::system::error_code ec;
+    socket_.shutdown(tcp::socket::shutdown_both, ec);
+    socket_.close(ec);
+    std::lock_guard lock(summary_mutex_);
+    summary_.state = "finished";
+    summary_.viewers = 0;
+}
+
+void Simulation::stop() {
+    asio::post(strand_, [self = shared_from_this()] {
+        if (self->finished_) return;
+        self->broadcast({{"type", "Closed"}, {"message", "the server stops"}});
+        self->queue(net::make_empty(MessageId::CloseConnection));
+        self->close_after_write_ = true;
+        self->close_reason_ = "the server stops";
+    });
+}
+
+void Simulation::broadcast(const json& message) {
+    Text text = text_of(message);
+    std::erase_if(viewers_, [](const std::weak_ptr<Viewer>& w) { return w.expired(); });
+    for (auto& weak : viewers_)
+        if (auto viewer = weak.lock()) viewer->send_text(text);
+}
+
+void Simulation::send_to(const std::shared_ptr<Viewer>& viewer, const json& message) { viewer->send_text(text_of(message)); }
+
+json Simulation::simulation_message() const {
+    json area = json::array();
+    if (have_area_)
+        for (float v : area_) area.push_back(v);
+    return {{"type", "Simulation"},
+            {"value", {{"name", name_}, {"width", width_}, {"height", height_}, {"sources", sources_}, {"area", area}}}};
+}
+
+void Simulation::update_summary() {
+    std::lock_guard lock(summary_mutex_);
+    summary_.name = name_;
+    summary_.width = width_;
+    summary_.height = height_;
+    summary_.step = step_;
+    summary_.state = finished_ || (have_state_ && state_.finished) ? "finished" : (have_state_ && state_.paused ? "paused" : "running");
+    summary_.viewers = viewers_.size();
+    summary_.sources = sources_;
+}
+
+SimulationSummary Simulation::summary() const {
+    std::lock_guard lock(summary_mutex_);
+    return summary_;
+}
+
+void Simulation::attach(std::shared_ptr<Viewer> viewer) {
+    asio::post(strand_, [self = shared_from_this(), viewer] {
+        if (self->finished_) {
+            self->send_to(viewer, {{"type", "Closed"}, {"message", "the simulation ended"}});
+            return;
+        }
+        self->viewers_.push_back(viewer);
+        self->send_to(viewer, self->simulation_message());
+        if (!self->scene_text_.empty()) self->send_to(viewer, {{"type", "SceneState"}, {"value", json::parse(self->scene_text_)}});
+        if (self->have_state_) self->send_to(viewer, {{"type", "SimState"}, {"value", net::to_json(self->state_)}});
+        if (self->latest_frame_) viewer->send_frame(self->latest_frame_, false);
+        self->update_summary();
+    });
+}
+
+void Simulation::detach(const Viewer* viewer) {
+    asio::post(strand_, [self = shared_from_this(), viewer] {
+        std::erase_if(self->viewers_, [&](const std::weak_ptr<Viewer>& w) {
+            auto v = w.lock();
+            return !v || v.get() == viewer;
+        });
+        std::erase_if(self->requests_, [&](const auto& r) { return r.second.expired(); });
+        self->update_summary();
+    });
+}
+
+void Simulation::steer(std::shared_ptr<Viewer> viewer, net::Message m) {
+    asio::post(strand_, [self = shared_from_this(), viewer, m = std::move(m)] {
+        const std::string type = net::message_name(m.id);
+        if (self->finished_ || self->name_.empty()) return self->send_to(viewer, error_json(type + ": the simulation is not connected"));
+        if (!viewer->may_steer()) return self->send_to(viewer, error_json(type + ": steering needs the token"));
+        if (m.id == MessageId::SceneUpdate) {
+            // The scene's own rules (SPEC §5), against the simulation's current scene: a bad key
+            // is refused here and never reaches the simulation.
+            Scene copy = self->scene_;
+            try {
+                apply_scene_update(copy, std::string(m.payload.begin(), m.payload.end()));
+            } catch (const iris::Error& e) {
+                return self->send_to(viewer, error_json(std::string("SceneUpdate: ") + e.what()));
+            }
+        }
+        if (self->outgoing_bytes_ > kMaxQueuedBytes)
+            return self->send_to(viewer, error_json(type + ": the simulation is not keeping up; not sent"));
+        if (moves_camera(m)) self->preview_for_camera();
+        self->queue(m);
+        self->send_to(viewer, {{"type", "Ack"}, {"seq", self->sent_}});
+    });
+}
+
+void Simulation::request_image(std::shared_ptr<Viewer> viewer, std::string format) {
+    asio::post(strand_, [self = shared_from_this(), viewer, format] {
+        if (self->finished_ || self->name_.empty()) return self->send_to(viewer, error_json("RequestImage: the simulation is not connected"));
+        for (auto& [id, waiting] : self->requests_)
+            if (waiting.lock() == viewer) return self->send_to(viewer, error_json("RequestImage: an image requested earlier is still on its way"));
+        if (self->requests_.size() >= 1024) return self->send_to(viewer, error_json("RequestImage: too many requests waiting"));
+        uint32_t id = self->next_request_++;
+        if (self->next_request_ == 0) self->next_request_ = 1;
+        self->requests_[id] = viewer;
+        self->queue(net::make_image_request({format, id}));
+        self->send_to(viewer, {{"type", "Ack"}, {"seq", self->sent_}});
+    });
+}
+
+void Simulation::set_quality(std::shared_ptr<Viewer> viewer, int quality, bool adaptive) {
+    asio::post(strand_, [self = shared_from_this(), viewer, quality, adaptive] {
+        if (self->finished_ || self->name_.empty()) return self->send_to(viewer, error_json("Quality: the simulation is not connected"));
+        if (!viewer->may_steer()) return self->send_to(viewer, error_json("Quality: steering needs the token"));
+        self->quality_ = quality;
+        self->adaptive_ = adaptive;
+        if (!adaptive) self->previewing_ = false;
+        if (!self->previewing_) self->send_stream_settings(false);
+        self->send_to(viewer, {{"type", "Ack"}, {"seq", self->sent_}});
+    });
+}
+
+void Simulation::send_stream_settings(bool preview) {
+    net::StreamSettings s;
+    s.format = "jpeg";
+    s.quality = preview ? std::min(settings_.preview_quality, quality_) : quality_;
+    s.scale = preview ? settings_.preview_scale : 1;
+    queue(net::make_stream_settings(s));
+}
+
+void Simulation::preview_for_camera() {
+    if (!adaptive_) return;
+    if (!previewing_) {
+        previewing_ = true;
+        send_stream_settings(true);
+    }
+    // Re-arming cancels the earlier wait: full quality comes once the camera has rested.
+    preview_timer_.expires_after(std::chrono::milliseconds(settings_.preview_hold_ms));
+    preview_timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+        if (ec || self->finished_ || !self->previewing_) return;
+        self->previewing_ = false;
+        self->send_stream_settings(false);
+    });
+}
+
+}  // namespace iris::server

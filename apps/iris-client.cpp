@@ -1,0 +1,352 @@
+// iris-client: the command-line client of iris-server (shared/spec/SPEC.md §6): list the
+// simulations, send any steering message, save frames as PNG, record an MP4 through ffmpeg, and
+// measure the latency from a camera command to the first frame rendered with it.
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "net/image_codec.h"
+#include "net/message.h"
+#include "server/client.h"
+
+using json = nlohmann::json;
+using namespace std::chrono_literals;
+using iris::Error;
+
+namespace {
+
+const char* kHelp = R"(usage: iris-client --server http://HOST:PORT [--token T] COMMAND
+commands:
+  list                                  one line per simulation: name, image size, step, state, viewers
+  --sim NAME send MESSAGE [VALUES...]   any steering message by name (docs/PROTOCOL.md), e.g.
+                                          send CameraPosition 0 0 3      send Weighting 0.5
+                                          send DataSourceA E_magnitude   send SimPause
+                                          send SceneUpdate scene.json    send Clipping 0 0 0 1 0.5 1
+                                          send TransferFunctionA 0 0 0 0  1 1 1 1   (r g b a per entry)
+                                          send Quality 70 [adaptive|fixed]   send RequestImage png
+                                        a single JSON value ([...], {...}) is sent as it is
+  --sim NAME save --frames N --out DIR  N frames as DIR/frame_00000.png ...
+  --sim NAME record --seconds S --out FILE.mp4 [--fps F]   an H.264 video through ffmpeg
+  --sim NAME latency --count N          median and 95th percentile ms from a camera command to the
+                                        first frame rendered with it
+  --help                                this text
+Steering needs the server's token (printed by iris-server at start).
+)";
+
+[[noreturn]] void usage_error(const std::string& line) {
+    std::fprintf(stderr, "iris-client: %s (see --help)\n", line.c_str());
+    std::exit(2);
+}
+
+struct Options {
+    std::string server, token, sim, command, out;
+    std::vector<std::string> values;
+    long frames = 0, count = 0;
+    double seconds = 0;
+    int fps = 25;
+};
+
+double parse_number(const std::string& text, const std::string& what) {
+    char* end = nullptr;
+    double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end || !std::isfinite(v)) throw Error(what + ": '" + text + "' is not a finite number");
+    return v;
+}
+
+long parse_count(const std::string& flag, const std::string& text, long lo, long hi) {
+    char* end = nullptr;
+    long v = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end || v < lo || v > hi) usage_error(flag + " " + text + ": expected an integer in " + std::to_string(lo) + "…" + std::to_string(hi));
+    return v;
+}
+
+Options parse(int argc, char** argv) {
+    Options o;
+    std::vector<std::string> args(argv + 1, argv + argc);
+    if (std::find(args.begin(), args.end(), "--help") != args.end() || std::find(args.begin(), args.end(), "-h") != args.end()) {
+        std::fputs(kHelp, stdout);
+        std::exit(0);
+    }
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) usage_error(a + " needs a value");
+            return args[++i];
+        };
+        if (!o.command.empty() && o.command == "send" && a.rfind("--", 0) != 0) {
+            o.values.push_back(a);
+        } else if (a == "--server") o.server = value();
+        else if (a == "--token") o.token = value();
+        else if (a == "--sim") o.sim = value();
+        else if (a == "--frames") o.frames = parse_count(a, value(), 1, 1000000);
+        else if (a == "--count") o.count = parse_count(a, value(), 1, 100000);
+        else if (a == "--seconds") {
+            std::string v = value();
+            try {
+                o.seconds = parse_number(v, "--seconds");
+            } catch (const Error& e) {
+                usage_error(e.what());
+            }
+            if (o.seconds <= 0 || o.seconds > 86400) usage_error("--seconds " + v + ": expected 0 < S <= 86400");
+        } else if (a == "--fps") o.fps = int(parse_count(a, value(), 1, 120));
+        else if (a == "--out") o.out = value();
+        else if (a.rfind("--", 0) == 0) usage_error("unknown option " + a);
+        else if (o.command.empty()) o.command = a;
+        else usage_error("unexpected argument " + a);
+    }
+    if (o.server.empty()) usage_error("--server http://HOST:PORT is required");
+    if (o.command.empty()) usage_error("a command is required: list, send, save, record or latency");
+    static const std::vector<std::string> commands = {"list", "send", "save", "record", "latency"};
+    if (std::find(commands.begin(), commands.end(), o.command) == commands.end()) usage_error("unknown command " + o.command);
+    if (o.command != "list" && o.sim.empty()) usage_error(o.command + " needs --sim NAME");
+    if (o.command == "send" && o.values.empty()) usage_error("send needs a MESSAGE name");
+    if (o.command == "save" && (o.frames < 1 || o.out.empty())) usage_error("save needs --frames N and --out DIR");
+    if (o.command == "record" && (o.seconds <= 0 || o.out.empty())) usage_error("record needs --seconds S and --out FILE.mp4");
+    if (o.command == "latency" && o.count < 1) usage_error("latency needs --count N");
+    return o;
+}
+
+int list(const std::string& host, uint16_t port) {
+    int status = 0;
+    std::string body = iris::server::http_get(host, port, "/api/simulations", &status);
+    if (status != 200) throw Error("GET /api/simulations: HTTP " + std::to_string(status));
+    json all = json::parse(body, nullptr, false);
+    if (!all.is_array()) throw Error("GET /api/simulations: not a JSON list");
+    for (const json& s : all)
+        std::printf("%s %dx%d step %llu %s viewers %d\n", s.value("name", "?").c_str(), s.value("width", 0), s.value("height", 0),
+                    (unsigned long long)s.value("step", uint64_t(0)), s.value("state", "?").c_str(), s.value("viewers", 0));
+    return 0;
+}
+
+json message_for(const std::vector<std::string>& words) {
+    const std::string& type = words[0];
+    std::vector<std::string> v(words.begin() + 1, words.end());
+    json m = {{"type", type}};
+    if (type == "Quality") {
+        if (v.empty() || v.size() > 2) throw Error("Quality: expected QUALITY [adaptive|fixed]");
+        m["value"] = {{"quality", long(parse_number(v[0], "Quality"))}, {"adaptive", v.size() < 2 || v[1] != "fixed"}};
+        return m;
+    }
+    auto id = iris::net::message_id(type);
+    if (!id) throw Error("unknown message " + type);
+    using M = iris::net::MessageId;
+    if (v.empty()) return m;
+    if (type == "SceneUpdate" && v.size() == 1 && v[0].front() != '{') {
+        std::ifstream in(v[0]);
+        if (!in) throw Error(v[0] + ": cannot read");
+        std::stringstream text;
+        text << in.rdbuf();
+        json doc = json::parse(text.str(), nullptr, false);
+        if (doc.is_discarded()) throw Error(v[0] + ": not valid JSON");
+        m["value"] = doc;
+        return m;
+    }
+    if (v.size() == 1 && (v[0].front() == '[' || v[0].front() == '{' || v[0].front() == '"')) {
+        json value = json::parse(v[0], nullptr, false);
+        if (value.is_discarded()) throw Error(type + ": '" + v[0] + "' is not valid JSON");
+        m["value"] = value;
+        return m;
+    }
+    if (*id == M::DataSourceA || *id == M::DataSourceB) {
+        m["value"] = v[0];
+        return m;
+    }
+    if (*id == M::RequestImage) {
+        m["value"] = {{"format", v[0]}};
+        return m;
+    }
+    json numbers = json::array();
+    for (const auto& text : v) {
+        double d = parse_number(text, type);
+        if (*id == M::ImageSize) numbers.push_back(long(d));
+        else numbers.push_back(d);
+    }
+    if (*id == M::TransferFunctionA || *id == M::TransferFunctionB) {
+        if (numbers.size() % 4) throw Error(type + ": expected r g b a for every entry");
+        json table = json::array();
+        for (size_t i = 0; i < numbers.size(); i += 4) table.push_back({numbers[i], numbers[i + 1], numbers[i + 2], numbers[i + 3]});
+        m["value"] = table;
+    } else {
+        m["value"] = numbers.size() == 1 ? numbers[0] : numbers;
+    }
+    return m;
+}
+
+// The answer to one message: "ack N" on stdout, or the server's error line.
+int send(iris::server::ViewerClient& client, const json& message) {
+    client.send(message);
+    auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (std::chrono::steady_clock::now() < deadline) {
+        auto in = client.receive(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
+        if (!in) break;
+        if (!in->text) continue;
+        json j = json::parse(in->data, nullptr, false);
+        std::string type = j.is_object() ? j.value("type", "") : "";
+        if (type == "Ack") {
+            std::printf("ack %llu\n", (unsigned long long)j["seq"].get<uint64_t>());
+            return 0;
+        }
+        if (type == "Error") throw Error("refused: " + j.value("message", "?"));
+        if (type == "Closed") throw Error("the simulation ended: " + j.value("message", ""));
+    }
+    throw Error(client.closed() ? "the server closed the session" : "no answer from the server within 10 s");
+}
+
+iris::net::RgbImage decode(const iris::server::ClientFrame& f) {
+    return iris::net::decode_rgb(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(f.bytes.data()), f.bytes.size()));
+}
+
+int save(iris::server::ViewerClient& client, const Options& o) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    if (ec) throw Error(o.out + ": " + ec.message());
+    for (long i = 0; i < o.frames; ++i) {
+        auto frame = client.receive_frame(30s);
+        if (!frame) throw Error("no frame within 30 s (" + std::to_string(i) + " saved)" + (client.closed() ? ": the session closed" : ""));
+        char name[64];
+        std::snprintf(name, sizeof name, "frame_%05ld.png", i);
+        std::filesystem::path path = std::filesystem::path(o.out) / name;
+        std::ofstream out(path, std::ios::binary);
+        if (frame->header.format == "png") {
+            out.write(frame->bytes.data(), std::streamsize(frame->bytes.size()));
+        } else {
+            iris::net::RgbImage image = decode(*frame);
+            std::vector<uint8_t> png = iris::net::encode_png(image.rgb.data(), image.width, image.height, 6);
+            out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+        }
+        if (!out) throw Error(path.string() + ": cannot write");
+        std::printf("%s step %llu %ux%u\n", path.string().c_str(), (unsigned long long)frame->header.step, frame->header.width, frame->header.height);
+    }
+    return 0;
+}
+
+// Nearest-neighbour to the video's size: previews arrive at a fraction of it.
+std::vector<uint8_t> fit(const iris::net::RgbImage& image, int w, int h) {
+    if (image.width == w && image.height == h) return image.rgb;
+    std::vector<uint8_t> out(size_t(w) * h * 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            int sx = x * image.width / w, sy = y * image.height / h;
+            std::memcpy(&out[(size_t(y) * w + x) * 3], &image.rgb[(size_t(sy) * image.width + sx) * 3], 3);
+        }
+    return out;
+}
+
+int record(iris::server::ViewerClient& client, const Options& o) {
+    auto first = client.receive_frame(30s);
+    if (!first) throw Error("no frame within 30 s");
+    iris::net::RgbImage image = decode(*first);
+    int w = image.width * first->header.scale, h = image.height * first->header.scale;
+    w += w % 2;
+    h += h % 2;  // H.264 in 4:2:0 needs even sides
+    std::string command = "ffmpeg -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) + "x" +
+                          std::to_string(h) + " -r " + std::to_string(o.fps) +
+                          " -i - -c:v libx264 -preset veryfast -pix_fmt yuv420p -movflags +faststart '" + o.out + "'";
+    if (o.out.find('\'') != std::string::npos) throw Error("--out: a name without single quotes, please");
+    std::signal(SIGPIPE, SIG_IGN);
+    FILE* pipe = popen(command.c_str(), "w");
+    if (!pipe) throw Error("cannot start ffmpeg");
+    std::vector<uint8_t> latest = fit(image, w, h);
+    auto start = std::chrono::steady_clock::now();
+    auto tick = std::chrono::microseconds(1000000 / o.fps);
+    long written = 0, received = 1;
+    long total = long(std::llround(o.seconds * o.fps));
+    // Constant frame rate: at every tick the newest frame so far goes to the video.
+    while (written < total) {
+        auto due = start + tick * written;
+        while (std::chrono::steady_clock::now() < due) {
+            auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(due - std::chrono::steady_clock::now());
+            auto frame = client.receive_frame(std::max(wait, 1ms));
+            if (frame) {
+                latest = fit(decode(*frame), w, h);
+                ++received;
+            } else if (client.closed()) {
+                break;
+            }
+        }
+        if (std::fwrite(latest.data(), 1, latest.size(), pipe) != latest.size()) break;
+        ++written;
+        if (client.closed()) break;
+    }
+    int status = pclose(pipe);
+    if (status != 0) throw Error("ffmpeg failed writing " + o.out);
+    std::printf("%s: %ld video frames at %d fps from %ld received frames\n", o.out.c_str(), written, o.fps, received);
+    return 0;
+}
+
+int latency(iris::server::ViewerClient& client, const Options& o) {
+    // Start from the simulation's own camera, so the commands stay near the view it shows.
+    std::array<double, 3> position{0, 0, 3}, focus{0, 0, 0};
+    if (auto scene = client.receive_type("SceneState", 3s)) {
+        const json& camera = (*scene)["value"].value("camera", json::object());
+        if (camera.contains("position")) position = camera["position"].get<std::array<double, 3>>();
+        if (camera.contains("focus")) focus = camera["focus"].get<std::array<double, 3>>();
+    }
+    std::vector<double> ms;
+    for (long i = 0; i < o.count; ++i) {
+        double angle = (i % 2 ? -1 : 1) * 0.01 * double(i % 7 + 1);  // small orbits about the focus
+        double dx = position[0] - focus[0], dz = position[2] - focus[2];
+        json p = {focus[0] + dx * std::cos(angle) - dz * std::sin(angle), position[1], focus[2] + dx * std::sin(angle) + dz * std::cos(angle)};
+        auto sent = std::chrono::steady_clock::now();
+        client.send({{"type", "CameraPosition"}, {"value", p}});
+        uint64_t seq = 0;
+        bool acked = false, shown = false;
+        auto deadline = sent + 10s;
+        while (!shown && std::chrono::steady_clock::now() < deadline) {
+            auto in = client.receive(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
+            if (!in) break;
+            if (in->text) {
+                json j = json::parse(in->data, nullptr, false);
+                std::string type = j.is_object() ? j.value("type", "") : "";
+                if (type == "Ack" && !acked) {
+                    seq = j["seq"].get<uint64_t>();
+                    acked = true;
+                } else if (type == "Error") {
+                    throw Error("refused: " + j.value("message", "?"));
+                }
+                continue;
+            }
+            if (!acked) continue;
+            auto frame = iris::server::parse_client_frame(in->data);
+            if (frame.header.applied >= seq) {
+                ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - sent).count());
+                shown = true;
+            }
+        }
+        if (!shown) throw Error("no frame showed camera command " + std::to_string(i + 1) + " within 10 s");
+    }
+    std::sort(ms.begin(), ms.end());
+    auto at = [&](double q) { return ms[std::min(ms.size() - 1, size_t(std::ceil(q * double(ms.size())) - 1))]; };
+    std::printf("latency over %zu commands: median %.1f ms, p95 %.1f ms (min %.1f, max %.1f)\n", ms.size(), at(0.5), at(0.95), ms.front(), ms.back());
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Options o = parse(argc, argv);
+    try {
+        std::string host;
+        uint16_t port = 0;
+        iris::server::parse_server_url(o.server, host, port);
+        if (o.command == "list") return list(host, port);
+        json message;
+        if (o.command == "send") message = message_for(o.values);
+        iris::server::ViewerClient client(host, port, o.sim, o.token);
+        if (o.command == "send") return send(client, message);
+        if (o.command == "save") return save(client, o);
+        if (o.command == "record") return record(client, o);
+        return latency(client, o);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "iris-client: %s\n", e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,60 @@
+#!/bin/bash
+# iris-server and iris-client from outside: ports printed, list, send, save, record, latency,
+# bad flags, and a clean stop on SIGTERM. Usage: cli_test.sh SERVER CLIENT TEST_SIM
+set -euo pipefail
+server=$1 client=$2 testsim=$3
+work=$(mktemp -d)
+server_pid="" sim_pid=""
+cleanup() {
+  [ -n "$sim_pid" ] && kill "$sim_pid" 2> /dev/null || true
+  [ -n "$server_pid" ] && kill "$server_pid" 2> /dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$server" --help | grep -q -- "--sim-port" || fail "server --help"
+"$client" --help | grep -q "latency" || fail "client --help"
+if "$server" --bogus 2> "$work/err"; then fail "server accepted --bogus"; fi
+[ "$(wc -l < "$work/err")" = 1 ] || fail "server bad flag: not one line"
+if "$client" --server http://127.0.0.1:1 2> "$work/err"; then fail "client without command"; fi
+[ "$(wc -l < "$work/err")" = 1 ] || fail "client bad flag: not one line"
+
+"$server" --sim-port 0 --http-port 0 --token clitoken > "$work/out" 2> "$work/log" &
+server_pid=$!
+for _ in $(seq 100); do grep -q '^url ' "$work/out" && break; sleep 0.05; done
+sim_port=$(awk '$1 == "sim-port" {print $2}' "$work/out")
+http_port=$(awk '$1 == "http-port" {print $2}' "$work/out")
+grep -q '^token clitoken$' "$work/out" || fail "token line"
+[ -n "$sim_port" ] && [ -n "$http_port" ] || fail "ports not printed"
+url=http://127.0.0.1:$http_port
+
+"$testsim" "$sim_port" clisim 96 64 40 &
+sim_pid=$!
+for _ in $(seq 100); do "$client" --server "$url" list | grep -q '^clisim ' && break; sleep 0.05; done
+"$client" --server "$url" list | grep -q '^clisim 96x64 step [0-9]* running' || fail "list"
+
+"$client" --server "$url" --token clitoken --sim clisim send CameraPosition 1 2 3 | grep -q '^ack [0-9]' || fail "send CameraPosition"
+"$client" --server "$url" --token clitoken --sim clisim send TransferFunctionA 0 0 0 0 1 1 1 1 | grep -q '^ack' || fail "send table"
+echo '{"background": [0.1, 0.2, 0.3], "mode": "mip"}' > "$work/scene.json"
+"$client" --server "$url" --token clitoken --sim clisim send SceneUpdate "$work/scene.json" | grep -q '^ack' || fail "send SceneUpdate"
+echo '{"sideways": true}' > "$work/bad.json"
+if "$client" --server "$url" --token clitoken --sim clisim send SceneUpdate "$work/bad.json" 2> "$work/err"; then fail "bad scene accepted"; fi
+grep -q "sideways" "$work/err" || fail "bad scene: no key named"
+if "$client" --server "$url" --sim clisim send SimPause 2> "$work/err"; then fail "steered without the token"; fi
+grep -q "token" "$work/err" || fail "no token message"
+
+"$client" --server "$url" --sim clisim save --frames 3 --out "$work/frames" > /dev/null || fail "save"
+[ "$(ls "$work/frames" | wc -l)" = 3 ] || fail "save: not 3 files"
+head -c 8 "$work/frames/frame_00000.png" | od -c | grep -q 'P   N   G' || fail "save: not PNG"
+
+"$client" --server "$url" --sim clisim record --seconds 1 --out "$work/video.mp4" > /dev/null || fail "record"
+[ -s "$work/video.mp4" ] || fail "record: empty file"
+
+"$client" --server "$url" --token clitoken --sim clisim latency --count 10 | grep -q '^latency over 10 commands: median' || fail "latency"
+
+kill -TERM "$server_pid"
+wait "$server_pid" || fail "server exit status $?"
+server_pid=""
+grep -q "stopping" "$work/log" || fail "server did not say it stops"
+echo "cli ok"

@@ -109,6 +109,7 @@ ViewerClient::ViewerClient(const std::string& host, uint16_t port, const std::st
     lowest.expires_after(timeout);
     lowest.connect(endpoints, ec);
     if (ec) throw Error("cannot connect to " + host + ":" + std::to_string(port) + ": " + ec.message());
+    lowest.socket().set_option(tcp::no_delay(true), ec);
     std::string target = "/ws?sim=" + sim + (token.empty() ? "" : "&token=" + token);
     websocket::response_type response;
     ws_.read_message_max(80u << 20);

@@ -83,7 +83,12 @@ void Server::accept_simulations() {
 void Server::accept_http() {
     http_acceptor_.async_accept(asio::make_strand(io_), [this](boost::system::error_code ec, tcp::socket socket) {
         if (!http_acceptor_.is_open()) return;
-        if (!ec) std::make_shared<HttpSession>(std::move(socket), *web_)->run();
+        if (!ec) {
+            // Frames and acknowledgements are latency-bound; Nagle would hold small writes back.
+            boost::system::error_code option_error;
+            socket.set_option(tcp::no_delay(true), option_error);
+            std::make_shared<HttpSession>(std::move(socket), *web_)->run();
+        }
         accept_http();
     });
 }

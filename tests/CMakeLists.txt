@@ -35,3 +35,4 @@ set_tests_properties(gpu_mpi_composite_4 PROPERTIES LABELS "gpu;mpi" SKIP_RETURN
 add_subdirectory(cli)
 add_subdirectory(server)
 add_subdirectory(insitu)
+add_subdirectory(e2e)

@@ -207,9 +207,16 @@ private:
             renderer_->data_changed();
             bound_.clear();
         }
-        const Scene& scene = state_.scene;
+        // A preview (StreamSettings scale > 1, while the camera moves) renders fewer rays at the same
+        // sample step, so that the pre-integration tables of the full frame serve it too.
+        Scene scene = state_.scene;
+        const int scale = std::max(1, state_.stream.scale);
+        scene.width = std::max(16, scene.width / scale);
+        scene.height = std::max(16, scene.height / scale);
         RenderOptions options;
-        options.preview_factor = std::max(1, state_.stream.scale);
+        // On CPU cores a 128² table (a quarter of the entries, each integrated in half the sub-steps)
+        // keeps a transfer-function change interactive; the GPU builds the 256² table in well under a ms.
+        if (info_.backend == Backend::cpu) options.table_size = 128;
         std::string problem;
         try {
             for (const SourceSpec& s : scene.sources) bind(s.name);
@@ -267,10 +274,7 @@ private:
         }
 
         auto t2 = Clock::now();
-        Scene at_size = scene;  // the preview goes out at its own size; the client scales it
-        at_size.width = image.width;
-        at_size.height = image.height;
-        RgbImage rgb = finish_image(image, at_size);
+        RgbImage rgb = finish_image(image, scene);  // a preview goes out at its own size; clients scale it
         std::vector<uint8_t> bytes(size_t(rgb.width) * rgb.height * 3);
         for (size_t i = 0; i < rgb.pixels.size(); ++i) {
             Vec3 c = rgb.pixels[i];
@@ -292,7 +296,7 @@ private:
         h.height = uint32_t(rgb.height);
         h.format = format;
         h.quality = state_.stream.quality;
-        h.scale = options.preview_factor;
+        h.scale = scale;
         h.applied = link_->applied();
         h.request = state_.image_request;
         h.timings = {render_ms, composite_ms, encode_ms, ms_since(t0)};

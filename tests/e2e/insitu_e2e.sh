@@ -50,9 +50,9 @@ client --sim e2e save --frames 2 --out "$work/before" || fail "no frames"
 client --sim e2e send SimPause
 for _ in $(seq 50); do client list | grep -q '^e2e .*paused' && break; sleep 0.1; done
 client list | grep '^e2e .*paused' || fail "the simulation did not report paused"
-step1=$(client list | awk '/^e2e / {print $3}')
+step1=$(client list | awk '/^e2e / {print $4}')
 sleep 1.5
-step2=$(client list | awk '/^e2e / {print $3}')
+step2=$(client list | awk '/^e2e / {print $4}')
 [ "$step1" = "$step2" ] || fail "the time step moved while paused ($step1 -> $step2)"
 client --sim e2e save --frames 1 --out "$work/paused_a"
 client --sim e2e send CameraPosition 4e-6 9e-6 -3e-6
@@ -71,7 +71,9 @@ client --sim e2e send DataSourceA no_such_field || true
 if "$build/apps/iris-client" --server "$server" --sim e2e send SimPlay 2> "$work/no_token.txt"; then
   fail "a client without the token was allowed to steer"
 fi
-sleep 0.5
+# While paused nothing but steering changes the picture: after the last re-render the server's
+# latest frame (the first one a new viewer gets) shows the final state.
+sleep 2
 client --sim e2e save --frames 1 --out "$work/paused_b"
 cmp -s "$work/paused_a/frame_00000.png" "$work/paused_b/frame_00000.png" && fail "steering did not change the frame"
 client list | grep -q '^e2e .*paused' || fail "the unauthorised SimPlay was applied"
@@ -79,7 +81,7 @@ client list | grep -q '^e2e .*paused' || fail "the unauthorised SimPlay was appl
 # Play resumes the time step.
 client --sim e2e send SimPlay
 sleep 1.5
-step3=$(client list | awk '/^e2e / {print $3}')
+step3=$(client list | awk '/^e2e / {print $4}')
 [ "$step3" -gt "$step2" ] || fail "the time step did not advance after SimPlay ($step2 -> $step3)"
 client --sim e2e latency --count 3 || fail "latency measurement failed"
 

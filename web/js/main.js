@@ -1,0 +1,415 @@
+// The Iris browser client: wires the connection, the live image, the camera controls, the panels and
+// the gallery together (docs/CLIENT.md is the user guide, docs/PROTOCOL.md the contract).
+
+import { Connection } from "./connection.js";
+import { Msg } from "./protocol.js";
+import { CameraControls } from "./controls.js";
+import { DEFAULT_CAMERA, copyCamera, defaultCamera, length, sub } from "./camera.js";
+import { TransferEditor } from "./transfer.js";
+import { SteeringControls } from "./steering.js";
+import { Panels } from "./panels.js";
+import { Gallery } from "./gallery.js";
+import { Viewer, download } from "./viewer.js";
+import { Guard, Throttle } from "./guard.js";
+
+const $ = (id) => document.getElementById(id);
+const TOKEN_KEY = "iris.token";
+
+const app = {
+  connection: new Connection(),
+  viewer: new Viewer($("image")),
+  simulation: null,   // the Simulation message's value
+  scene: {},          // the last SceneState
+  simState: {},       // the last SimState
+  sources: [],
+  camera: null,       // the local camera model
+  cameraGuard: new Guard(),
+  token: "",
+  canSteer: false,
+  saveRequest: null,
+  lastLatency: null,
+};
+
+// --- token and URL ---------------------------------------------------------------------------------
+
+function initialToken() {
+  const fromUrl = new URLSearchParams(location.search).get("token");
+  if (fromUrl) return fromUrl;
+  try {
+    return sessionStorage.getItem(TOKEN_KEY) || "";
+  } catch {
+    return "";
+  }
+}
+
+function setToken(token) {
+  app.token = token.trim();
+  try {
+    if (app.token) sessionStorage.setItem(TOKEN_KEY, app.token);
+    else sessionStorage.removeItem(TOKEN_KEY);
+  } catch {
+    // no storage: the token lasts as long as the page
+  }
+  $("token").value = app.token;
+}
+
+function rememberSimInUrl(name) {
+  const params = new URLSearchParams(location.search);
+  params.set("sim", name);
+  history.replaceState(null, "", `${location.pathname}?${params}`);
+}
+
+// --- steering -------------------------------------------------------------------------------------
+
+function steer(msg) {
+  if (!app.canSteer) {
+    toast("View only: open the page with ?token=… or enter the steering token in the gallery (F12).");
+    return false;
+  }
+  if (!app.connection.send(msg)) {
+    toast("Not connected.");
+    return false;
+  }
+  return true;
+}
+
+function setCanSteer(can) {
+  app.canSteer = can;
+  document.body.classList.toggle("view-only", !can);
+  $("view-only").hidden = can || !app.connection.sim;
+  steering.setEnabled(can && app.connection.isOpen);
+  $("reset-camera").disabled = !(can && app.connection.isOpen && app.simulation?.area);
+}
+
+const steering = new SteeringControls(steer);
+const editors = [0, 1].map((i) =>
+  new TransferEditor($(i === 0 ? "tf-a" : "tf-b"), i, (tf) => {
+    const sources = (app.scene.sources ?? []).length;
+    if (i >= sources) {
+      toast(i === 1 ? "Choose a source B first (F1)." : "The simulation has no source yet.");
+      return;
+    }
+    const entries = i === 0 ? [{ transfer_function: tf }] : [{}, { transfer_function: tf }];
+    steer(Msg.sceneUpdate({ sources: entries }));
+  }));
+
+// --- camera ----------------------------------------------------------------------------------------
+
+function sceneCamera() {
+  const c = app.scene.camera;
+  if (c && c.position && c.focus) return { ...copyCamera({ ...DEFAULT_CAMERA, ...c }) };
+  return resetCameraFor(app.simulation);
+}
+
+function resetCameraFor(sim) {
+  if (!sim?.area) return null;
+  const fov = app.scene.camera?.fov_y_deg ?? 45;
+  return defaultCamera(sim.area, sim.width, sim.height, fov);
+}
+
+function areaDiagonal() {
+  const a = app.simulation?.area;
+  return a ? length(sub(a.slice(3), a.slice(0, 3))) : 0;
+}
+
+const cameraSender = new Throttle((kind) => {
+  const c = app.camera;
+  if (!c) return;
+  if (kind.focus) steer(Msg.cameraFocalPoint(c.focus));
+  steer(Msg.cameraPosition(c.position));
+  pendingCameraKind = { focus: false };
+});
+let pendingCameraKind = { focus: false };
+
+const controls = new CameraControls($("viewport"), {
+  camera: () => app.camera,
+  enabled: () => app.canSteer && app.connection.isOpen,
+  move: (camera, kind) => {
+    app.camera = camera;
+    app.cameraGuard.touch();
+    if (kind === "both") pendingCameraKind.focus = true;
+    cameraSender.send(pendingCameraKind);
+  },
+  zoomLimits: () => {
+    const d = areaDiagonal();
+    return d > 0 ? [d * 0.02, d * 50] : [0, Infinity];
+  },
+  onInteraction: (active) => {
+    app.cameraGuard.hold(active);
+    if (!active) cameraSender.flush();
+  },
+});
+
+function resetCamera() {
+  const c = resetCameraFor(app.simulation);
+  if (!c) return;
+  app.camera = c;
+  app.cameraGuard.touch();
+  steer(Msg.sceneUpdate({ camera: { position: c.position, focus: c.focus, up: c.up } }));
+}
+
+// --- incoming ---------------------------------------------------------------------------------------
+
+function onSimulation(sim) {
+  app.simulation = sim;
+  $("sim-name").textContent = sim.name;
+  document.title = `Iris — ${sim.name}`;
+  if (Array.isArray(sim.sources)) setSources(sim.sources);
+  if (!app.viewer.current) {
+    $("image").width = sim.width;
+    $("image").height = sim.height;
+  }
+  if (!app.camera) app.camera = sceneCamera();
+  setCanSteer(app.canSteer);
+}
+
+function setSources(names) {
+  app.sources = [...new Set(names)];
+  steering.setSources(app.sources);
+}
+
+function onSceneState(scene) {
+  app.scene = scene;
+  steering.showScene(scene);
+  const sources = scene.sources ?? [];
+  editors.forEach((editor, i) => {
+    editor.setSourceName(sources[i]?.name ?? (i === 1 ? "none" : "—"));
+    editor.root.classList.toggle("absent", !sources[i]);
+    if (sources[i]?.transfer_function) editor.setFromScene(sources[i].transfer_function);
+  });
+  app.cameraGuard.apply(() => {
+    const c = sceneCamera();
+    if (c) app.camera = c;
+  });
+}
+
+function onSimState(st) {
+  app.simState = { ...app.simState, ...st };
+  steering.showSimState(app.simState);
+  $("finished").hidden = !app.simState.finished;
+  if (!app.viewer.current && typeof st.step === "number") $("step").textContent = String(st.step);
+}
+
+function onMessage(msg) {
+  switch (msg.type) {
+    case "Simulation": onSimulation(msg.value); break;
+    case "SceneState": onSceneState(msg.value); break;
+    case "SimState": onSimState(msg.value); break;
+    case "AvailableDataSource":
+      if (!app.sources.includes(msg.value)) setSources([...app.sources, msg.value]);
+      break;
+    case "Error":
+      toast(`Server: ${msg.message}`, true);
+      if (/token|not allowed|forbidden|view.?only/i.test(msg.message)) setCanSteer(false);
+      break;
+    case "Closed":
+      toast(`Closed: ${msg.message ?? "the simulation ended"}`);
+      $("finished").hidden = false;
+      break;
+    default:
+      break;
+  }
+}
+
+function onFrame(frame) {
+  app.viewer.show(frame);
+  const h = frame.header;
+  if (app.saveRequest && h.format === "png" && h.request) {
+    clearTimeout(app.saveRequest.timer);
+    app.saveRequest = null;
+    download(frame.bytes, frame.mime, fileName(h.step, "png"));
+    toast("Saved the image (PNG).");
+  }
+}
+
+function onShown(frame) {
+  const h = frame.header;
+  $("placeholder").hidden = true;
+  $("step").textContent = String(h.step);
+  const fps = typeof h.fps === "number" ? `${h.fps.toFixed(1)} fps` : "";
+  $("fps").textContent = `${fps}${fps ? " · " : ""}${app.viewer.shownFps()} shown/s`;
+  const t = h.timings ?? {};
+  const ms = (k, label) => (typeof t[k] === "number" ? `${label} ${t[k].toFixed(1)}` : null);
+  const parts = [ms("render_ms", "render"), ms("composite_ms", "composite"), ms("encode_ms", "encode"), ms("total_ms", "total")].filter(Boolean);
+  const size = `${h.width}×${h.height}${h.scale > 1 ? ` (preview 1/${h.scale})` : ""} ${h.format}${h.quality ? ` q${h.quality}` : ""}`;
+  const kb = typeof h.bytes === "number" ? ` · ${(h.bytes / 1024).toFixed(0)} KiB` : "";
+  const dropped = h.dropped ? ` · dropped ${h.dropped}` : "";
+  $("timings").textContent = `${parts.length ? parts.join(" · ") + " ms · " : ""}${size}${kb}${dropped}`;
+}
+
+function onStatus({ state, reason, inMs }) {
+  const label = {
+    connecting: "connecting…",
+    open: "connected",
+    reconnecting: `reconnecting${inMs ? ` in ${(inMs / 1000).toFixed(1)} s` : ""}${reason ? ` (${reason})` : ""}`,
+    closed: `disconnected${reason ? ` (${reason})` : ""}`,
+  }[state];
+  $("conn-state").textContent = label;
+  $("conn-dot").dataset.state = state;
+  if (state === "open") {
+    app.scene = {};
+    app.camera = null;
+  }
+  setCanSteer(!!app.token);
+}
+
+app.connection.addEventListener("status", (e) => onStatus(e.detail));
+app.connection.addEventListener("message", (e) => onMessage(e.detail));
+app.connection.addEventListener("frame", (e) => onFrame(e.detail));
+app.connection.addEventListener("latency", (e) => {
+  app.lastLatency = e.detail.ms;
+  $("latency").textContent = `steering → frame ${e.detail.ms.toFixed(0)} ms`;
+});
+app.viewer.addEventListener("shown", (e) => onShown(e.detail));
+
+// --- actions ---------------------------------------------------------------------------------------
+
+function connect(name) {
+  if (!name) return;
+  app.simulation = null;
+  app.scene = {};
+  app.simState = {};
+  app.camera = null;
+  app.sources = [];
+  steering.setSources([]);
+  app.viewer.clear();
+  $("placeholder").hidden = false;
+  $("placeholder").textContent = `Waiting for the first frame of ${name}…`;
+  $("step").textContent = "—";
+  $("finished").hidden = true;
+  $("sim-name").textContent = name;
+  rememberSimInUrl(name);
+  gallery.setCurrent(name);
+  gallery.hide();
+  app.connection.connect(name, app.token);
+  $("viewport").focus({ preventScroll: true });
+}
+
+function fileName(step, ext) {
+  const name = (app.simulation?.name ?? app.connection.sim ?? "iris").replace(/[^A-Za-z0-9._-]/g, "_");
+  return `${name}-step${String(step).padStart(6, "0")}.${ext}`;
+}
+
+function saveImage() {
+  const current = app.viewer.current;
+  const saveShown = () => {
+    if (!app.viewer.current) {
+      toast("No image to save yet.");
+      return;
+    }
+    const f = app.viewer.current;
+    download(f.bytes, f.mime, fileName(f.header.step, f.header.format === "png" ? "png" : "jpg"));
+    toast(`Saved the image as shown (${f.header.format}).`);
+  };
+  if (current?.header.format === "png" || !app.canSteer || !app.connection.isOpen) {
+    saveShown();
+    return;
+  }
+  // Ask the simulation for a lossless frame; fall back to the shown one if none comes.
+  clearTimeout(app.saveRequest?.timer);
+  app.saveRequest = { timer: setTimeout(() => {
+    app.saveRequest = null;
+    saveShown();
+  }, 3000) };
+  if (!steer(Msg.requestImage("png"))) {
+    clearTimeout(app.saveRequest.timer);
+    app.saveRequest = null;
+    saveShown();
+  }
+}
+
+let toastTimer = 0;
+function toast(text, isError = false) {
+  const el = $("toast");
+  el.textContent = text;
+  el.classList.toggle("error", isError);
+  el.classList.add("shown");
+  clearTimeout(toastTimer);
+  toastTimer = setTimeout(() => el.classList.remove("shown"), 4000);
+}
+
+// --- panels, gallery, keyboard ----------------------------------------------------------------------
+
+const panels = new Panels(document.getElementById("hud"));
+const gallery = new Gallery($("gallery"), connect);
+
+$("reset-camera").addEventListener("click", resetCamera);
+$("save-image").addEventListener("click", saveImage);
+$("open-gallery").addEventListener("click", () => gallery.show());
+$("close-gallery").addEventListener("click", () => gallery.hide());
+$("token-apply").addEventListener("click", () => {
+  setToken($("token").value);
+  if (app.connection.sim) connect(app.connection.sim);
+  else setCanSteer(!!app.token);
+});
+$("token").addEventListener("keydown", (e) => {
+  if (e.key === "Enter") {
+    e.preventDefault();
+    e.stopPropagation();
+    setToken($("token").value);
+    const selected = gallery.entries[gallery.selected]?.name ?? app.connection.sim;
+    if (selected) connect(selected);
+  }
+});
+
+const quality = $("quality"), adaptive = $("adaptive");
+const sendQuality = new Throttle(() => app.connection.send(Msg.quality(Number(quality.value), adaptive.checked)));
+quality.addEventListener("input", () => {
+  $("quality-out").textContent = quality.value;
+  sendQuality.send();
+});
+adaptive.addEventListener("change", () => sendQuality.send());
+
+const isFormField = (el) => el instanceof HTMLElement && el.matches("input, select, textarea, [contenteditable]");
+
+window.addEventListener("keydown", (e) => {
+  if (e.key === "F12" || (e.key.toLowerCase() === "g" && !isFormField(e.target) && !e.ctrlKey && !e.metaKey && !e.altKey)) {
+    e.preventDefault();
+    gallery.toggle();
+    return;
+  }
+  if (gallery.visible && !(e.target instanceof HTMLButtonElement) && gallery.key(e)) {
+    e.preventDefault();
+    return;
+  }
+  if (panels.key(e)) {
+    e.preventDefault();
+    return;
+  }
+  if (gallery.visible || isFormField(e.target) || e.ctrlKey || e.metaKey || e.altKey) return;
+  if (controls.key(e)) {
+    e.preventDefault();
+    return;
+  }
+  if (e.key === " " && !(e.target instanceof HTMLButtonElement)) {
+    e.preventDefault();
+    steering.togglePause();
+  } else if (e.key === "r" || e.key === "R") {
+    resetCamera();
+  } else if (e.key === "s" || e.key === "S") {
+    saveImage();
+  }
+});
+
+// --- start -------------------------------------------------------------------------------------------
+
+setToken(initialToken());
+setCanSteer(!!app.token);
+steering.setEnabled(false);
+const startSim = new URLSearchParams(location.search).get("sim");
+if (startSim) connect(startSim);
+else gallery.show();
+
+// A read-only view for tests and the console: what is shown, not a way to steer.
+window.iris = Object.freeze({
+  get connected() { return app.connection.isOpen; },
+  get canSteer() { return app.canSteer; },
+  get simulation() { return app.simulation; },
+  get scene() { return app.scene; },
+  get simState() { return app.simState; },
+  get camera() { return app.camera ? copyCamera(app.camera) : null; },
+  get frame() { return app.viewer.current ? { ...app.viewer.current.header } : null; },
+  get framesShown() { return app.viewer.shown; },
+  get latencyMs() { return app.lastLatency; },
+  get stats() { return { ...app.connection.stats }; },
+});

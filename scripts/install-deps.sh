@@ -3,7 +3,13 @@
 set -euo pipefail
 packages="cmake make g++ pkg-config python3 libgtest-dev libpng-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin"
 missing=""
-for p in $packages; do dpkg -s "$p" > /dev/null 2>&1 || missing="$missing $p"; done
+# The browser client's test: Node for playwright-core (web/package.json), Debian's Chromium.
+packages="$packages chromium nodejs npm"
+for p in $packages; do
+  dpkg -s "$p" > /dev/null 2>&1 && continue
+  [ "$p" = npm ] && command -v npm > /dev/null && continue  # NodeSource's nodejs package carries npm
+  missing="$missing $p"
+done
 if [ -n "$missing" ]; then
   echo "installing:$missing"
   export DEBIAN_FRONTEND=noninteractive

@@ -1,0 +1,80 @@
+#!/bin/bash
+# ctest's browser test: starts a real iris-server and a small CPU simulation with the visualization
+# plugin (under mpirun), then drives the browser client in headless Chromium (browser_test.mjs).
+#
+#   run_browser_test.sh IRIS_SERVER IRIS_SIM MPIEXEC ARTIFACT_DIR
+#
+# Exit 77 (ctest: skipped) without node or Chromium. Installs web/'s test dependency (npm ci) when
+# web/node_modules is missing. Screenshots, the test's log and the server's and simulation's output
+# stay in ARTIFACT_DIR. IRIS_SIM_RANKS (default 2), IRIS_SERVER_ARGS and IRIS_SIM_ARGS add to the
+# defaults below.
+set -euo pipefail
+if [ $# -ne 4 ]; then
+  echo "usage: $0 IRIS_SERVER IRIS_SIM MPIEXEC ARTIFACT_DIR" >&2
+  exit 2
+fi
+server_bin=$1 sim_bin=$2 mpiexec=$3 artifacts=$4
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+chromium=${CHROMIUM:-/usr/bin/chromium}
+
+command -v node > /dev/null || { echo "browser test skipped: node is not installed"; exit 77; }
+[ -x "$chromium" ] || { echo "browser test skipped: no Chromium at $chromium"; exit 77; }
+if [ ! -d "$root/web/node_modules/playwright-core" ]; then
+  command -v npm > /dev/null || { echo "browser test skipped: npm is not installed"; exit 77; }
+  echo "installing web/'s test dependency (npm ci)"
+  (cd "$root/web" && npm ci --no-audit --no-fund)
+fi
+
+mkdir -p "$artifacts"
+rm -f "$artifacts"/*.png "$artifacts"/log.txt
+
+answers() { python3 -c 'import sys, urllib.request; urllib.request.urlopen(sys.argv[1], timeout=2).read()' "$1" > /dev/null 2>&1; }
+free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+sim_port=$(free_port)
+http_port=$(free_port)
+while [ "$http_port" = "$sim_port" ]; do http_port=$(free_port); done
+token=browser-test-$$-$RANDOM
+name=browser-test-$$
+url=http://127.0.0.1:$http_port
+
+pids=()
+cleanup() {
+  for pid in "${pids[@]}"; do kill "$pid" 2> /dev/null || true; done
+  for pid in "${pids[@]}"; do
+    for _ in $(seq 50); do kill -0 "$pid" 2> /dev/null || break; sleep 0.1; done
+    kill -9 "$pid" 2> /dev/null || true
+  done
+}
+trap cleanup EXIT
+
+# shellcheck disable=SC2086  # the extra arguments are meant to split
+"$server_bin" --sim-port "$sim_port" --http-port "$http_port" --token "$token" ${IRIS_SERVER_ARGS:-} \
+  > "$artifacts/server.log" 2>&1 &
+pids+=($!)
+for _ in $(seq 100); do
+  answers "$url/api/simulations" && break
+  kill -0 "${pids[0]}" 2> /dev/null || { echo "iris-server exited:"; cat "$artifacts/server.log"; exit 1; }
+  sleep 0.1
+done
+answers "$url/api/simulations" || { echo "iris-server does not answer on $url"; cat "$artifacts/server.log"; exit 1; }
+
+ranks=${IRIS_SIM_RANKS:-2}
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1} OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
+  OMPI_MCA_btl=self,vader OMPI_MCA_rmaps_base_oversubscribe=1
+# A small wakefield: ranks along y (the laser's axis), visualization every step.
+# shellcheck disable=SC2086
+"$mpiexec" --oversubscribe -np "$ranks" "$sim_bin" -d 1 "$ranks" 1 -g 32 64 32 -s 1000000 --scenario lwfa \
+  --insitu.period 1 --insitu.serverip 127.0.0.1 --insitu.serverport "$sim_port" \
+  --insitu.imagewidth 320 --insitu.imageheight 240 --insitu.name "$name" ${IRIS_SIM_ARGS:-} \
+  > "$artifacts/sim.log" 2>&1 &
+pids+=($!)
+
+status=0
+IRIS_URL=$url IRIS_SIM=$name IRIS_TOKEN=$token IRIS_ARTIFACTS=$artifacts CHROMIUM=$chromium \
+  node "$here/browser_test.mjs" || status=$?
+if [ "$status" -ne 0 ]; then
+  echo "--- server log (tail) ---"; tail -n 40 "$artifacts/server.log" || true
+  echo "--- simulation log (tail) ---"; tail -n 40 "$artifacts/sim.log" || true
+fi
+exit "$status"

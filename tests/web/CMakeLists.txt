@@ -16,3 +16,12 @@ function(iris_add_browser_test)
     RUN_SERIAL TRUE)
 endfunction()
 cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL iris_add_browser_test)
+
+# The client's logic without a browser: message checks, camera model, erf, colormaps (Node only).
+find_program(IRIS_NODE node)
+if(IRIS_NODE)
+  add_test(NAME web_client_unit COMMAND ${IRIS_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/client_unit_test.mjs)
+else()
+  add_test(NAME web_client_unit COMMAND sh -c "echo 'skipped: node is not installed'; exit 77")
+endif()
+set_tests_properties(web_client_unit PROPERTIES LABELS "cpu;web" SKIP_RETURN_CODE 77)

@@ -7,7 +7,7 @@
 //   "latency"  {ms, seq}: time from sending a steering message to the first frame that applied it
 // Malformed messages are logged with console.warn and dropped.
 
-import { parseFrame, parseText, FORWARDED } from "./protocol.js";
+import { parseFrame, parseText, ANSWERED } from "./protocol.js";
 
 const MAX_PENDING = 256;
 
@@ -21,7 +21,7 @@ export class Connection extends EventTarget {
     this.simEnded = false;
     this.retry = 0;
     this.retryTimer = null;
-    this.sentTimes = [];   // send times of forwarded messages not answered yet (Ack or Error), in order
+    this.sentTimes = [];   // send times of messages not answered yet (Ack or Error), in order
     this.acked = [];       // [seq, sentAt] answered with Ack, waiting for a frame whose `applied` reaches seq
     this.lastSeq = 0;      // highest Ack seq seen
     this.lastApplied = 0;
@@ -91,10 +91,24 @@ export class Connection extends EventTarget {
     ws.onerror = () => {
       // The close event that follows carries what is known.
     };
-    ws.onclose = (event) => {
+    let opened = false;
+    ws.addEventListener("open", () => { opened = true; });
+    ws.onclose = async (event) => {
       if (ws !== this.ws) return;
       this.ws = null;
-      const reason = event.reason || (event.code === 1006 ? "connection lost" : `closed (${event.code})`);
+      let reason = event.reason || (event.code === 1006 ? "connection lost" : `closed (${event.code})`);
+      if (!opened && !this.closedByUs) {
+        // The browser does not tell why an upgrade was refused: ask the list whether the
+        // simulation is there. If it is, the server refused us (403: the token).
+        const listed = await this.isListed();
+        if (this.ws !== null || this.closedByUs) return;  // connect() or disconnect() came meanwhile
+        if (listed) {
+          reason = this.token ? "the server refused the steering token" : "the server admits only clients with the token";
+          this.emit("status", { state: "closed", reason, refused: true });
+          return;
+        }
+        if (listed === false) reason = `no simulation named "${this.sim}" on the server`;
+      }
       if (this.closedByUs || this.simEnded) {
         this.emit("status", { state: "closed", reason });
         return;
@@ -104,6 +118,18 @@ export class Connection extends EventTarget {
       this.emit("status", { state: "reconnecting", reason, inMs: delay });
       this.retryTimer = setTimeout(() => this.open(), delay);
     };
+  }
+
+  /** Whether /api/simulations lists our simulation (true, false; null when the list is unreachable). */
+  async isListed() {
+    try {
+      const response = await fetch("/api/simulations", { cache: "no-store" });
+      if (!response.ok) return null;
+      const list = await response.json();
+      return Array.isArray(list) && list.some((e) => e && e.name === this.sim);
+    } catch {
+      return null;
+    }
   }
 
   onText(text) {
@@ -164,7 +190,7 @@ export class Connection extends EventTarget {
     }
     this.ws.send(text);
     this.stats.sent += 1;
-    if (FORWARDED.has(msg.type)) {
+    if (ANSWERED(msg.type)) {
       this.sentTimes.push(performance.now());
       if (this.sentTimes.length > MAX_PENDING) this.sentTimes.shift();
     }

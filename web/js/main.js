@@ -150,7 +150,8 @@ function resetCamera() {
 
 // --- incoming ---------------------------------------------------------------------------------------
 
-function onSimulation(sim) {
+function onSimulation(value) {
+  const sim = { ...value, area: Array.isArray(value.area) && value.area.length === 6 ? value.area : null };
   app.simulation = sim;
   $("sim-name").textContent = sim.name;
   document.title = `Iris — ${sim.name}`;
@@ -237,7 +238,8 @@ function onShown(frame) {
   $("timings").textContent = `${parts.length ? parts.join(" · ") + " ms · " : ""}${size}${kb}${dropped}`;
 }
 
-function onStatus({ state, reason, inMs }) {
+function onStatus({ state, reason, inMs, refused }) {
+  if (refused) toast(`Not connected: ${reason}. Enter the right token in the gallery (F12), or clear it to watch.`, true);
   const label = {
     connecting: "connecting…",
     open: "connected",

@@ -26,7 +26,9 @@ function checkSimulation(v) {
   if (!Number.isSafeInteger(v.height) || v.height < 1 || v.height > MAX_IMAGE_DIM) return "Simulation: bad height";
   if (v.sources !== undefined && !(Array.isArray(v.sources) && v.sources.every((s) => typeof s === "string" && s.length > 0)))
     return "Simulation: sources is not a list of names";
-  if (v.area !== undefined && v.area !== null && !isVec(v.area, 6)) return "Simulation: area is not 6 numbers";
+  // The server sends [] while the simulation has not reported its box yet.
+  if (v.area !== undefined && v.area !== null && !(Array.isArray(v.area) && v.area.length === 0) && !isVec(v.area, 6))
+    return "Simulation: area is not 6 numbers";
   return null;
 }
 
@@ -205,13 +207,8 @@ export const Msg = {
   quality: (quality, adaptive) => ({ type: "Quality", value: { quality: Math.round(Math.min(100, Math.max(1, quality))), adaptive: !!adaptive } }),
 };
 
-/** Messages the server forwards to the simulation, answered by Ack or Error (§2). */
-export const FORWARDED = new Set([
-  "CameraPosition", "CameraFocalPoint", "Weighting", "SimPlay", "SimPause", "TransferFunctionA", "TransferFunctionB",
-  "Clipping", "BackgroundColor", "DataSourceA", "DataSourceB", "RequestDataSources", "CompositingModeAlphaBlend",
-  "CompositingModeIsoSurface", "CompositingModeMIP", "IsoSurfaceValue", "PngWriterOn", "PngWriterOff", "SceneUpdate",
-  "RequestImage", "ImageSize",
-]);
+/** Every message a client sends is answered by exactly one Ack or Error (§2), in order. */
+export const ANSWERED = (type) => type !== "Error";
 
 /** Mode of a SceneState value, for messages like CompositingModeMIP. */
 export const MODES = ["alpha", "iso", "mip"];

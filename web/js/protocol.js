@@ -161,7 +161,9 @@ export function parseFrame(buffer) {
     if (header[k] !== undefined && !isCount(header[k])) return fail(`frame header: ${k} is not a count`);
   for (const k of ["time_s", "fps", "quality"])
     if (header[k] !== undefined && !isFiniteNumber(header[k])) return fail(`frame header: ${k} is not a number`);
-  if (header.scale !== undefined && ![1, 2, 4].includes(header.scale)) return fail("frame header: scale is not 1, 2 or 4");
+  if (header.scale !== undefined && !(Number.isSafeInteger(header.scale) && header.scale >= 1 && header.scale <= 16))
+    return fail("frame header: scale is not a small positive integer");
+  if ((header.scale ?? 1) * Math.max(header.width, header.height) > MAX_IMAGE_DIM) return fail("frame header: scaled size too large");
   if (header.timings !== undefined) {
     if (!isObject(header.timings)) return fail("frame header: timings is not an object");
     for (const [k, v] of Object.entries(header.timings))

@@ -1,7 +1,7 @@
 #!/bin/bash
 # Debian packages Iris builds and tests with. Installs only what is missing (no network when all is there).
 set -euo pipefail
-packages="cmake make g++ pkg-config python3 libgtest-dev libpng-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin"
+packages="cmake make g++ pkg-config python3 libgtest-dev libpng-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin libturbojpeg0-dev libboost-dev ffmpeg"
 missing=""
 # The browser client's test: Node for playwright-core (web/package.json), Debian's Chromium.
 packages="$packages chromium nodejs npm"

@@ -11,10 +11,11 @@
 // Steps: the gallery lists the simulation; connect; a frame shows (image not empty, step shown); a
 // second, view-only client joins; pause (the step stops, both clients show it); orbit with the mouse
 // (a different frame, the relayed camera moved); change the colour scale (a different frame, the
-// second client's editor shows it too); the step stayed put; resume (the step advances).
+// second client's editor shows it too); the step stayed put; resume (the step advances); save
+// the image (a PNG the simulation sends on request); fold the panels (F11).
 // Screenshots of every step go to the artifacts folder. Exit 0 pass, 1 fail, 77 skipped (no browser).
 
-import { existsSync, mkdirSync, writeFileSync } from "node:fs";
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
 import { createRequire } from "node:module";
@@ -256,6 +257,16 @@ async function run() {
     }, 60000);
     check(true, `resumed: the step advanced ${pausedStep} → ${advanced}`);
     await screenshot(page, "resumed");
+
+    // Save image: the simulation sends a lossless PNG of the view, the browser downloads it.
+    const [download] = await Promise.all([page.waitForEvent("download", { timeout: 20000 }), page.click("#save-image")]);
+    const saved = join(opt.artifacts, "saved-image.png");
+    await download.saveAs(saved);
+    const bytes = readFileSync(saved);
+    check(download.suggestedFilename().endsWith(".png") && bytes.subarray(0, 8).equals(Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a])),
+      `Save image downloads a PNG from the simulation (${download.suggestedFilename()}, ${bytes.length} bytes)`);
+    check(bytes.readUInt32BE(16) === frame0.width * (frame0.scale ?? 1) && bytes.readUInt32BE(20) === frame0.height * (frame0.scale ?? 1),
+      `the PNG is the full image size (${bytes.readUInt32BE(16)}×${bytes.readUInt32BE(20)})`);
 
     // The panels fold to their read-outs (F11) and unfold again.
     await page.locator("#viewport").focus();

@@ -3,12 +3,14 @@
 // is kept and applied when the guard falls quiet, so a refused change still ends up showing the truth.
 
 export const QUIET_MS = 600;
+const MAX_HOLD_MS = 30000;
 
 export class Guard {
   constructor(quietMs = QUIET_MS) {
     this.quietMs = quietMs;
     this.last = -Infinity;
     this.holding = 0;
+    this.holdStart = 0;
     this.deferred = null;
     this.timer = null;
   }
@@ -21,12 +23,16 @@ export class Guard {
   /** A press (pointer down) starts or ends. */
   hold(active) {
     this.holding = Math.max(0, this.holding + (active ? 1 : -1));
+    if (active) this.holdStart = performance.now();
     this.touch();
     if (!active) this.schedule();
   }
 
   busy() {
-    return this.holding > 0 || performance.now() - this.last < this.quietMs;
+    const now = performance.now();
+    // A press whose release got lost (a native popup took it) stops counting after a while.
+    if (this.holding > 0 && now - this.holdStart > MAX_HOLD_MS) this.holding = 0;
+    return this.holding > 0 || now - this.last < this.quietMs;
   }
 
   /** Runs fn now when quiet, else once the guard is quiet (only the latest fn is kept). */
@@ -55,9 +61,12 @@ export class Guard {
     }, wait);
   }
 
-  /** Watches a control element: pointer presses and input events count as interaction. */
+  /**
+   * Watches a control element: input and key events count as interaction, and for a slider
+   * (whose value moves while it is pressed) the whole press does.
+   */
   watch(element) {
-    element.addEventListener("pointerdown", () => {
+    if (element.type === "range") element.addEventListener("pointerdown", () => {
       this.hold(true);
       const up = () => {
         window.removeEventListener("pointerup", up, true);
@@ -68,6 +77,7 @@ export class Guard {
       window.addEventListener("pointercancel", up, true);
     });
     element.addEventListener("input", () => this.touch());
+    element.addEventListener("change", () => this.touch());
     element.addEventListener("keydown", () => this.touch());
     return element;
   }

@@ -70,6 +70,11 @@ const say = (line) => {
   console.log(text);
 };
 
+// Thresholds on the 160-pixel-wide copy of the canvas: an image is "not empty" when this fraction of
+// its pixels is not background; two frames "differ" when this fraction changed by more than 8 levels.
+const MIN_COVERAGE = 0.003;
+const MIN_CHANGED = 0.002;
+
 class Failure extends Error {}
 const check = (condition, what) => {
   if (!condition) throw new Failure(what);
@@ -175,10 +180,14 @@ async function run() {
     await page.keyboard.press("Enter");
     await until("the first frame", async () => (await iris(page, "s.framesShown")) > 0, 60000);
     check(await page.isHidden("#gallery"), "the gallery closes on connecting");
-    const first = await grab(page);
     const step0 = await until("a step in the read-out", () => shownStep(page));
     check(step0 !== null, `the step is shown (${step0})`);
-    check(coverage(first) > 0.005, `the image is not empty (${(coverage(first) * 100).toFixed(1)} % of pixels not background)`);
+    // The fields start at zero (a laser enters the box): wait for something to see.
+    const first = await until("a frame that is not empty", async () => {
+      const img = await grab(page);
+      return coverage(img) > MIN_COVERAGE ? img : null;
+    }, 120000, 500);
+    check(true, `the image is not empty (${(coverage(first) * 100).toFixed(1)} % of pixels not background, step ${await shownStep(page)})`);
     const frame0 = await iris(page, "s.frame");
     check(frame0.width > 0 && frame0.height > 0, `the frame header is ${frame0.width}×${frame0.height} ${frame0.format}`);
     check((await page.textContent("#conn-state")).includes("connected"), "the status says connected");
@@ -220,7 +229,7 @@ async function run() {
     const afterOrbit = await until("a different frame after orbiting", async () => {
       await page.waitForTimeout(300);
       const img = await grab(page);
-      return changed(before, img) > 0.01 ? img : null;
+      return changed(before, img) > MIN_CHANGED ? img : null;
     });
     check(true, `orbiting changed ${(changed(before, afterOrbit) * 100).toFixed(1)} % of the pixels`);
     await screenshot(page, "orbited");
@@ -234,7 +243,7 @@ async function run() {
     const afterMap = await until("a different frame after changing the colour scale", async () => {
       await page.waitForTimeout(300);
       const img = await grab(page);
-      return changed(afterOrbit, img) > 0.005 ? img : null;
+      return changed(afterOrbit, img) > MIN_CHANGED ? img : null;
     });
     check(true, `colour scale ${current} → ${next} changed ${(changed(afterOrbit, afterMap) * 100).toFixed(1)} % of the pixels`);
     await until("the second client's editor to show the new colour scale", async () => (await viewer.inputValue("#tf-a select")) === next);

@@ -64,7 +64,9 @@ export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1} OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW
   OMPI_MCA_btl=self,vader OMPI_MCA_rmaps_base_oversubscribe=1
 # A small wakefield: ranks along y (the laser's axis), visualization every step.
 # shellcheck disable=SC2086
-"$mpiexec" --oversubscribe -np "$ranks" "$sim_bin" -d 1 "$ranks" 1 -g 32 64 32 -s 1000000 --scenario lwfa \
+mkdir -p "$artifacts/sim-output"
+"$mpiexec" --oversubscribe -np "$ranks" "$sim_bin" -d 1 "$ranks" 1 -g 32 64 32 -s 1000000 --scenario lwfa --ppc 1 \
+  --output "$artifacts/sim-output" \
   --insitu.period 1 --insitu.serverip 127.0.0.1 --insitu.serverport "$sim_port" \
   --insitu.imagewidth 320 --insitu.imageheight 240 --insitu.name "$name" ${IRIS_SIM_ARGS:-} \
   > "$artifacts/sim.log" 2>&1 &

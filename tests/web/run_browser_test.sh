@@ -30,13 +30,8 @@ mkdir -p "$artifacts"
 rm -f "$artifacts"/*.png "$artifacts"/log.txt
 
 answers() { python3 -c 'import sys, urllib.request; urllib.request.urlopen(sys.argv[1], timeout=2).read()' "$1" > /dev/null 2>&1; }
-free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
-sim_port=$(free_port)
-http_port=$(free_port)
-while [ "$http_port" = "$sim_port" ]; do http_port=$(free_port); done
 token=browser-test-$$-$RANDOM
 name=browser-test-$$
-url=http://127.0.0.1:$http_port
 
 pids=()
 cleanup() {
@@ -48,23 +43,29 @@ cleanup() {
 }
 trap cleanup EXIT
 
+# Ports 0: the server picks free ones and prints them ("sim-port P", "http-port P").
 # shellcheck disable=SC2086  # the extra arguments are meant to split
-"$server_bin" --sim-port "$sim_port" --http-port "$http_port" --token "$token" ${IRIS_SERVER_ARGS:-} \
+"$server_bin" --sim-port 0 --http-port 0 --token "$token" --web "$root/web" ${IRIS_SERVER_ARGS:-} \
   > "$artifacts/server.log" 2>&1 &
 pids+=($!)
+sim_port="" http_port=""
 for _ in $(seq 100); do
-  answers "$url/api/simulations" && break
+  sim_port=$(awk '$1 == "sim-port" { print $2 }' "$artifacts/server.log")
+  http_port=$(awk '$1 == "http-port" { print $2 }' "$artifacts/server.log")
+  [ -n "$sim_port" ] && [ -n "$http_port" ] && break
   kill -0 "${pids[0]}" 2> /dev/null || { echo "iris-server exited:"; cat "$artifacts/server.log"; exit 1; }
   sleep 0.1
 done
+[ -n "$http_port" ] || { echo "iris-server printed no ports:"; cat "$artifacts/server.log"; exit 1; }
+url=http://127.0.0.1:$http_port
 answers "$url/api/simulations" || { echo "iris-server does not answer on $url"; cat "$artifacts/server.log"; exit 1; }
 
 ranks=${IRIS_SIM_RANKS:-2}
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1} OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
   OMPI_MCA_btl=self,vader OMPI_MCA_rmaps_base_oversubscribe=1
 # A small wakefield: ranks along y (the laser's axis), visualization every step.
-# shellcheck disable=SC2086
 mkdir -p "$artifacts/sim-output"
+# shellcheck disable=SC2086
 "$mpiexec" --oversubscribe -np "$ranks" "$sim_bin" -d 1 "$ranks" 1 -g 32 64 32 -s 1000000 --scenario lwfa --ppc 1 \
   --output "$artifacts/sim-output" \
   --insitu.period 1 --insitu.serverip 127.0.0.1 --insitu.serverport "$sim_port" \

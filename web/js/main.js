@@ -303,17 +303,18 @@ function saveImage() {
     download(f.bytes, f.mime, fileName(f.header.step, f.header.format === "png" ? "png" : "jpg"));
     toast(`Saved the image as shown (${f.header.format}).`);
   };
-  if (current?.header.format === "png" || !app.canSteer || !app.connection.isOpen) {
+  if (current?.header.format === "png" || !app.connection.isOpen) {
     saveShown();
     return;
   }
-  // Ask the simulation for a lossless frame; fall back to the shown one if none comes.
+  // Ask the simulation for a lossless frame (watchers may too); fall back to the shown one if
+  // none comes.
   clearTimeout(app.saveRequest?.timer);
   app.saveRequest = { timer: setTimeout(() => {
     app.saveRequest = null;
     saveShown();
   }, 3000) };
-  if (!steer(Msg.requestImage("png"))) {
+  if (!app.connection.send(Msg.requestImage("png"))) {
     clearTimeout(app.saveRequest.timer);
     app.saveRequest = null;
     saveShown();

@@ -32,6 +32,7 @@ add_test(NAME gpu_mpi_composite_4
 set_tests_properties(gpu_mpi_composite_4 PROPERTIES LABELS "gpu;mpi" SKIP_RETURN_CODE 77
   ENVIRONMENT "IRIS_TEST_BACKEND=cuda;OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
 
+add_subdirectory(web)
 add_subdirectory(cli)
 add_subdirectory(server)
 add_subdirectory(insitu)

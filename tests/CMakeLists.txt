@@ -26,3 +26,29 @@ foreach(spec "1|1 1 1" "2|2 1 1 1 2 1 1 1 2" "3|3 1 1" "4|2 2 1 2 1 2 1 2 2" "5|
 endforeach()
 
 add_subdirectory(cli)
+
+# The simulation (issue 4): unit and physics validation on one rank; charge conservation and the
+# decomposition comparison under real mpirun with 8 ranks. The gpu-labelled runs repeat them on
+# the CUDA backend with larger sizes (IRIS_SIM_TEST_LARGE).
+add_executable(iris_sim_tests sim/sim_test_main.cpp sim/unit_test.cpp sim/validation_test.cpp sim/mpi_test.cpp)
+target_include_directories(iris_sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sim)
+target_link_libraries(iris_sim_tests PRIVATE iris_sim GTest::gtest)
+set(iris_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
+foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*" "langmuir|Langmuir.*" "vacuum|VacuumLight.*" "weibel|Weibel.*"
+        "khi|KelvinHelmholtz.*" "thermal|Thermal.*")
+  string(REPLACE "|" ";" parts "${group}")
+  list(GET parts 0 name)
+  list(GET parts 1 filter)
+  add_test(NAME sim_${name} COMMAND iris_sim_tests --gtest_filter=${filter})
+  set_tests_properties(sim_${name} PROPERTIES LABELS "cpu;sim" ENVIRONMENT "IRIS_TEST_BACKEND=cpu;OMP_NUM_THREADS=2;${iris_mpi_env}")
+endforeach()
+add_test(NAME sim_mpi_8 COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 8 $<TARGET_FILE:iris_sim_tests>
+         --gtest_filter=GaussLaw.*:Decomposition.*)
+set_tests_properties(sim_mpi_8 PROPERTIES LABELS "cpu;mpi;sim" ENVIRONMENT "IRIS_TEST_BACKEND=cpu;OMP_NUM_THREADS=1;${iris_mpi_env}")
+add_test(NAME sim_gpu COMMAND iris_sim_tests --gtest_filter=-GaussLaw.*:Decomposition.*)
+set_tests_properties(sim_gpu PROPERTIES LABELS "gpu;sim" SKIP_RETURN_CODE 77
+  ENVIRONMENT "IRIS_TEST_BACKEND=cuda;IRIS_SIM_TEST_LARGE=1;${iris_mpi_env}")
+add_test(NAME sim_gpu_mpi_8 COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 8 $<TARGET_FILE:iris_sim_tests>
+         --gtest_filter=GaussLaw.*:Decomposition.*)
+set_tests_properties(sim_gpu_mpi_8 PROPERTIES LABELS "gpu;mpi;sim" SKIP_RETURN_CODE 77
+  ENVIRONMENT "IRIS_TEST_BACKEND=cuda;OMP_NUM_THREADS=1;${iris_mpi_env}")

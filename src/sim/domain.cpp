@@ -4,7 +4,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "exec/parallel_for.h"
+#include "sim/launch.h"
 
 namespace iris::sim {
 
@@ -26,11 +26,15 @@ struct SlabIndex {
     Box3 box;
     Int3 size;
     int64_t volume;
-    IRIS_CPU_GPU int64_t storage(const Layout& l, int64_t t) const {
-        int i = int(t % size.x);
-        int j = int((t / size.x) % size.y);
-        int k = int(t / (int64_t(size.x) * size.y));
-        return l.index(box.lo.x + i, box.lo.y + j, box.lo.z + k);
+    // 32-bit index arithmetic: a slab's cell count stays far below 2^31, and 32-bit division is
+    // several times cheaper than 64-bit on both the CPU and the GPU.
+    IRIS_CPU_GPU IRIS_INLINE int64_t storage(const Layout& l, int64_t t) const {
+        unsigned u = unsigned(t), sx = unsigned(size.x), sy = unsigned(size.y);
+        unsigned row = u / sx;
+        int i = int(u - row * sx);
+        unsigned k = row / sy;
+        int j = int(row - k * sy);
+        return l.index(box.lo.x + i, box.lo.y + j, box.lo.z + int(k));
     }
 };
 
@@ -39,38 +43,51 @@ SlabIndex slab_index(Box3 b) {
     return {b, s, b.volume()};
 }
 
-// Packs the slab of `n` arrays (3 components each when `components` is 3) into `out`.
+// Packs the slab of `n` arrays of `components` components each into `out`, one kernel for all.
+struct Arrays {
+    float* a[4] = {nullptr, nullptr, nullptr, nullptr};
+};
+Arrays arrays_of(float* const* fields, int n) {
+    Arrays r;
+    for (int f = 0; f < n && f < 4; ++f) r.a[f] = fields[f];
+    return r;
+}
+
 void pack(Backend backend, const Layout& l, float* const* fields, int n, int components, Box3 box, float* out) {
     SlabIndex s = slab_index(box);
-    int64_t volume = l.volume();
-    for (int f = 0; f < n * components; ++f) {
-        const float* src = fields[f / components] + (f % components) * volume;
-        float* dst = out + f * s.volume;
-        parallel_for(backend, "pack guard slab", s.volume, [=] IRIS_CPU_GPU(int64_t t) { dst[t] = src[s.storage(l, t)]; });
-    }
+    const int64_t volume = l.volume();
+    const Arrays f = arrays_of(fields, n);
+    const Layout lay = l;
+    launch(backend, "pack guard slab", s.volume * n * components, [=] IRIS_CPU_GPU(int64_t t) {
+        int64_t q = int64_t(unsigned(t) / unsigned(s.volume));  // which array and component
+        const float* src = f.a[q / components] + (q % components) * volume;
+        out[t] = src[s.storage(lay, t - q * s.volume)];
+    });
 }
 
 void unpack(Backend backend, const Layout& l, float* const* fields, int n, int components, Box3 box, const float* in,
             bool add) {
     SlabIndex s = slab_index(box);
-    int64_t volume = l.volume();
-    for (int f = 0; f < n * components; ++f) {
-        float* dst = fields[f / components] + (f % components) * volume;
-        const float* src = in + f * s.volume;
-        if (add)
-            parallel_for(backend, "add guard slab", s.volume, [=] IRIS_CPU_GPU(int64_t t) { dst[s.storage(l, t)] += src[t]; });
-        else
-            parallel_for(backend, "copy guard slab", s.volume, [=] IRIS_CPU_GPU(int64_t t) { dst[s.storage(l, t)] = src[t]; });
-    }
+    const int64_t volume = l.volume();
+    const Arrays f = arrays_of(fields, n);
+    const Layout lay = l;
+    launch(backend, "unpack guard slab", s.volume * n * components, [=] IRIS_CPU_GPU(int64_t t) {
+        int64_t q = int64_t(unsigned(t) / unsigned(s.volume));
+        float* dst = f.a[q / components] + (q % components) * volume + s.storage(lay, t - q * s.volume);
+        if (add) *dst += in[t];
+        else *dst = in[t];
+    });
 }
 
 void zero_slab(Backend backend, const Layout& l, float* const* fields, int n, int components, Box3 box) {
     SlabIndex s = slab_index(box);
-    int64_t volume = l.volume();
-    for (int f = 0; f < n * components; ++f) {
-        float* dst = fields[f / components] + (f % components) * volume;
-        parallel_for(backend, "zero guard slab", s.volume, [=] IRIS_CPU_GPU(int64_t t) { dst[s.storage(l, t)] = 0.0f; });
-    }
+    const int64_t volume = l.volume();
+    const Arrays f = arrays_of(fields, n);
+    const Layout lay = l;
+    launch(backend, "zero guard slab", s.volume * n * components, [=] IRIS_CPU_GPU(int64_t t) {
+        int64_t q = int64_t(unsigned(t) / unsigned(s.volume));
+        f.a[q / components][(q % components) * volume + s.storage(lay, t - q * s.volume)] = 0.0f;
+    });
 }
 
 }  // namespace

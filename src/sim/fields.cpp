@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "exec/parallel_for.h"
+#include "sim/launch.h"
 #include "sim/reduce.h"
 
 namespace iris::sim {
@@ -28,7 +28,7 @@ void sum_current_copies(Fields& f) {
     float* j = f.j.data();
     const int64_t n = 3 * f.layout.volume();
     const int copies = f.current_copies;
-    parallel_for(f.backend(), "sum current copies", n, [=] IRIS_CPU_GPU(int64_t t) {
+    launch(f.backend(), "sum current copies", n, [=] IRIS_CPU_GPU(int64_t t) {
         float s = j[t];
         for (int c = 1; c < copies; ++c) s += j[t + c * n];
         j[t] = s;
@@ -40,7 +40,7 @@ void advance_b(Fields& f, SolverStep s, float dt) {
     VectorField e = f.view(f.e), b = f.view(f.b);
     const int64_t sx = 1, sy = l.stride(1), sz = l.stride(2);
     const float ix = s.inv_d[0] * dt, iy = s.inv_d[1] * dt, iz = s.inv_d[2] * dt;
-    parallel_for(f.backend(), "advance B", l.volume(), [=] IRIS_CPU_GPU(int64_t n) {
+    launch(f.backend(), "advance B", l.volume(), [=] IRIS_CPU_GPU(int64_t n) {
         int i = int(n % l.extent.x), j = int((n / l.extent.x) % l.extent.y), k = int(n / (int64_t(l.extent.x) * l.extent.y));
         if (i + 1 >= l.extent.x || j + 1 >= l.extent.y || k + 1 >= l.extent.z) return;
         // Forward differences: B sits half a cell above E along the differentiated axes.
@@ -55,7 +55,7 @@ void advance_e(Fields& f, SolverStep s) {
     VectorField e = f.view(f.e), b = f.view(f.b), J = f.view(f.j);
     const int64_t sx = 1, sy = l.stride(1), sz = l.stride(2);
     const float dt = s.dt, ix = s.inv_d[0] * dt, iy = s.inv_d[1] * dt, iz = s.inv_d[2] * dt;
-    parallel_for(f.backend(), "advance E", l.volume(), [=] IRIS_CPU_GPU(int64_t n) {
+    launch(f.backend(), "advance E", l.volume(), [=] IRIS_CPU_GPU(int64_t n) {
         int i = int(n % l.extent.x), j = int((n / l.extent.x) % l.extent.y), k = int(n / (int64_t(l.extent.x) * l.extent.y));
         if (i == 0 || j == 0 || k == 0) return;
         e.c[0][n] += (b.c[2][n] - b.c[2][n - sy]) * iy - (b.c[1][n] - b.c[1][n - sz]) * iz - dt * J.c[0][n];
@@ -71,7 +71,7 @@ void apply_absorber(Fields& f, const Absorber& a) {
     if (!any) return;
     Layout l = f.layout;
     VectorField e = f.view(f.e), b = f.view(f.b);
-    parallel_for(f.backend(), "field absorber", l.owned_volume(), [=] IRIS_CPU_GPU(int64_t n) {
+    launch(f.backend(), "field absorber", l.owned_volume(), [=] IRIS_CPU_GPU(int64_t n) {
         int64_t s = l.owned_index(n);
         int cell[3] = {int(n % l.cells.x), int((n / l.cells.x) % l.cells.y), int(n / (int64_t(l.cells.x) * l.cells.y))};
         float exponent = 0;
@@ -102,7 +102,7 @@ void smooth_current(Fields& f, Buffer<float>& scratch) {
         int64_t stride = l.stride(axis);
         const float* src = axis % 2 == 0 ? J : tmp;
         float* dst = axis % 2 == 0 ? tmp : J;
-        parallel_for(f.backend(), "smooth current", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) {
+        launch(f.backend(), "smooth current", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) {
             int64_t n = t % volume;
             int i = int(n % l.extent.x), j = int((n / l.extent.x) % l.extent.y), k = int(n / (int64_t(l.extent.x) * l.extent.y));
             int p = axis == 0 ? i : (axis == 1 ? j : k);
@@ -115,7 +115,7 @@ void smooth_current(Fields& f, Buffer<float>& scratch) {
         });
     }
     // Three passes end in scratch: copy back.
-    parallel_for(f.backend(), "smooth current copy", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) { J[t] = tmp[t]; });
+    launch(f.backend(), "smooth current copy", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) { J[t] = tmp[t]; });
 }
 
 void field_energy(Fields& f, double out[2]) {

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "exec/parallel_for.h"
+#include "sim/launch.h"
 
 namespace iris::sim {
 
@@ -51,7 +51,7 @@ void add_laser_current(Fields& f, const LaserSource& laser, float t) {
     const float phase0 = s.omega * (t - s.t_peak) + gouy;
     // A sheet of surface current K radiates E = -K/2 to both sides (c = ε0 = 1): J = -2E/dy.
     const float to_current = -2.0f / s.dy;
-    parallel_for(f.backend(), "laser source", count, [=] IRIS_CPU_GPU(int64_t n) {
+    launch(f.backend(), "laser source", count, [=] IRIS_CPU_GPU(int64_t n) {
         int i = int(n % l.cells.x), k = int(n / l.cells.x);
         int64_t cell = l.index(i + l.guard, local_y + l.guard, k + l.guard);
         float gx = float(i + l.lo.x), gz = float(k + l.lo.z);

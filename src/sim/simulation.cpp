@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "exec/parallel_for.h"
+#include "sim/launch.h"
 #include "sim/atomic.h"
 #include "sim/reduce.h"
 
@@ -15,7 +15,7 @@ namespace {
 // Every stored cell of a 3-component array takes the value one cell above along y (zero at the top).
 void shift_down_y(Backend backend, const Layout l, float* data, float* scratch) {
     const int64_t volume = l.volume(), sy = l.stride(1);
-    parallel_for(backend, "shift window", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) {
+    launch(backend, "shift window", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) {
         int64_t n = t % volume;
         int j = int((n / l.extent.x) % l.extent.y);
         scratch[t] = j + 1 < l.extent.y ? data[t + sy] : 0.0f;
@@ -25,7 +25,7 @@ void shift_down_y(Backend backend, const Layout l, float* data, float* scratch) 
 
 template <typename Body>
 void derive_cells(Backend backend, const Layout l, float* out, Body body) {
-    parallel_for(backend, "derived quantity", l.owned_volume(), [=] IRIS_CPU_GPU(int64_t n) {
+    launch(backend, "derived quantity", l.owned_volume(), [=] IRIS_CPU_GPU(int64_t n) {
         int64_t s = l.owned_index(n);
         out[s] = body(s);
     });

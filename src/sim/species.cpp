@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "exec/parallel_for.h"
+#include "sim/launch.h"
 #include "sim/atomic.h"
 #include "sim/random.h"
 #include "sim/reduce.h"
@@ -51,7 +51,7 @@ IRIS_CPU_GPU IRIS_INLINE float profile(const PlasmaLoad& p, float y) {
 void load_kernel(Backend backend, ParticleArrays a, int64_t first, const Layout l, Box3 box, int offset_y, PlasmaLoad p) {
     Int3 size{box.hi.x - box.lo.x, box.hi.y - box.lo.y, box.hi.z - box.lo.z};
     int64_t n = box.volume() * p.ppc;
-    parallel_for(backend, "load plasma", n, [=] IRIS_CPU_GPU(int64_t t) {
+    launch(backend, "load plasma", n, [=] IRIS_CPU_GPU(int64_t t) {
         int64_t cell = t / p.ppc;
         int q = int(t % p.ppc);
         int i = int(cell % size.x), j = int((cell / size.x) % size.y), k = int(cell / (int64_t(size.x) * size.y));
@@ -86,7 +86,7 @@ void load_kernel(Backend backend, ParticleArrays a, int64_t first, const Layout 
 }
 
 void flag_empty(Backend backend, ParticleArrays a, int64_t count, int* flags, int* list, int* counter) {
-    parallel_for(backend, "flag empty particles", count, [=] IRIS_CPU_GPU(int64_t i) {
+    launch(backend, "flag empty particles", count, [=] IRIS_CPU_GPU(int64_t i) {
         int leave = a.w[i] == 0.0f ? 3 : 0;
         flags[i] = leave;
         if (leave) list[atomic_increment(counter)] = int(i);
@@ -97,7 +97,7 @@ void flag_empty(Backend backend, ParticleArrays a, int64_t count, int* flags, in
 // 3 dropped (open boundary). Periodic wraps are applied to the position here.
 void flag_leaving(Backend backend, ParticleArrays a, int64_t count, int axis, float lo, float hi, float global,
                   bool low_open, bool high_open, bool wrap_low, bool wrap_high, int* flags, int* list, int* counter) {
-    parallel_for(backend, "flag leaving particles", count, [=] IRIS_CPU_GPU(int64_t i) {
+    launch(backend, "flag leaving particles", count, [=] IRIS_CPU_GPU(int64_t i) {
         float x = a.x[axis][i];
         int leave = 0;
         if (x < lo) {
@@ -114,7 +114,7 @@ void flag_leaving(Backend backend, ParticleArrays a, int64_t count, int axis, fl
 
 // Periodic wrap within one brick (one rank along a periodic axis): nobody leaves.
 void wrap_only(Backend backend, ParticleArrays a, int64_t count, int axis, float global) {
-    parallel_for(backend, "wrap particles", count, [=] IRIS_CPU_GPU(int64_t i) {
+    launch(backend, "wrap particles", count, [=] IRIS_CPU_GPU(int64_t i) {
         float x = a.x[axis][i];
         if (x < 0.0f) {
             x += global;
@@ -128,7 +128,7 @@ void wrap_only(Backend backend, ParticleArrays a, int64_t count, int axis, float
 
 void pack_leaving(Backend backend, ParticleArrays a, int64_t m, const int* list, const int* flags, int* counters,
                   float* out, int64_t side_capacity) {
-    parallel_for(backend, "pack leaving particles", m, [=] IRIS_CPU_GPU(int64_t t) {
+    launch(backend, "pack leaving particles", m, [=] IRIS_CPU_GPU(int64_t t) {
         int i = list[t];
         int f = flags[i];
         if (f != 1 && f != 2) return;
@@ -150,16 +150,16 @@ void pack_leaving(Backend backend, ParticleArrays a, int64_t m, const int* list,
 void fill_holes(Backend backend, ParticleArrays a, int64_t count, int64_t m, const int* list, const int* flags,
                 int* holes, int* fillers, int* counters) {
     int64_t keep = count - m;
-    parallel_for(backend, "list holes", m, [=] IRIS_CPU_GPU(int64_t t) {
+    launch(backend, "list holes", m, [=] IRIS_CPU_GPU(int64_t t) {
         int i = list[t];
         if (i < keep) holes[atomic_increment(&counters[3])] = i;
     });
-    parallel_for(backend, "list fillers", m, [=] IRIS_CPU_GPU(int64_t t) {
+    launch(backend, "list fillers", m, [=] IRIS_CPU_GPU(int64_t t) {
         int64_t i = keep + t;
         if (flags[i] == 0) fillers[atomic_increment(&counters[4])] = int(i);
     });
     // Both lists have the same length (the holes below keep = the kept particles above it).
-    parallel_for(backend, "fill holes", m, [=] IRIS_CPU_GPU(int64_t t) {
+    launch(backend, "fill holes", m, [=] IRIS_CPU_GPU(int64_t t) {
         int n = counters[3];
         if (t >= n) return;
         int to = holes[t], from = fillers[t];
@@ -250,7 +250,7 @@ void Species::migrate(Domain& d) {
 void Species::shift_y(float cells) {
     if (!count_) return;
     float* y = data_[1].data();
-    parallel_for(backend_, "shift particles", count_, [=] IRIS_CPU_GPU(int64_t i) { y[i] -= cells; });
+    launch(backend_, "shift particles", count_, [=] IRIS_CPU_GPU(int64_t i) { y[i] -= cells; });
 }
 
 namespace {
@@ -261,20 +261,26 @@ void push_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, Vec
     using S = Shape<Order>;
     constexpr int support = S::support;
     constexpr int W = support + 2;  // the Esirkepov window: old support plus one node each side
-    const float lo[3] = {float(l.lo.x - l.guard), float(l.lo.y - l.guard), float(l.lo.z - l.guard)};
+    // Shapes are computed from the global position itself (x - floor(x) is exact), and only the
+    // integer node index is moved into storage coordinates: every rank, before and after a
+    // migration, then sees bit-identical weights for the same particle, which is what keeps the
+    // deposited current exactly charge-conserving across brick borders.
+    const int origin[3] = {l.lo.x - l.guard, l.lo.y - l.guard, l.lo.z - l.guard};
+    const int o0 = origin[0], o1 = origin[1], o2 = origin[2];
     const int64_t sy = l.stride(1), sz = l.stride(2), volume = l.volume();
-    const float lo0 = lo[0], lo1 = lo[1], lo2 = lo[2];
-    parallel_for(backend, "push and deposit", count, [=] IRIS_CPU_GPU(int64_t i) {
-        // Storage coordinates of the particle.
-        float s0[3] = {a.x[0][i] - lo0, a.x[1][i] - lo1, a.x[2][i] - lo2};
+    launch(backend, "push and deposit", count, [=] IRIS_CPU_GPU(int64_t i) {
+        const int org[3] = {o0, o1, o2};
+        float x0[3] = {a.x[0][i], a.x[1][i], a.x[2][i]};
         int node[3], half[3];
         float wn[3][support], wh[3][support];
         IRIS_UNROLL
         for (int c = 0; c < 3; ++c) {
-            node[c] = S::first_node(s0[c]);
-            S::weights(s0[c], node[c], wn[c]);
-            half[c] = S::first_node(s0[c] - 0.5f);
-            S::weights(s0[c] - 0.5f, half[c], wh[c]);
+            int n = S::first_node(x0[c]);
+            S::weights(x0[c], n, wn[c]);
+            node[c] = n - org[c];
+            int h = S::first_node(x0[c] - 0.5f);
+            S::weights(x0[c] - 0.5f, h, wh[c]);
+            half[c] = h - org[c];
         }
         // Gather on the staggered grid: a component half a cell off along an axis takes the
         // shifted weights there.
@@ -297,15 +303,15 @@ void push_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, Vec
         Vec3 u{a.u[0][i], a.u[1][i], a.u[2][i]};
         u = push(p.pusher, u, e, b, p.qm_dt2);
         float inv_gamma = 1.0f / sqrtf(1.0f + dot(u, u));
-        float s1[3];
+        float x1[3];
         IRIS_UNROLL
-        for (int c = 0; c < 3; ++c) s1[c] = s0[c] + u[c] * inv_gamma * p.dt * p.inv_d[c];
+        for (int c = 0; c < 3; ++c) x1[c] = x0[c] + u[c] * inv_gamma * p.dt * p.inv_d[c];
         a.u[0][i] = u.x;
         a.u[1][i] = u.y;
         a.u[2][i] = u.z;
-        a.x[0][i] = s1[0] + lo0;
-        a.x[1][i] = s1[1] + lo1;
-        a.x[2][i] = s1[2] + lo2;
+        a.x[0][i] = x1[0];
+        a.x[1][i] = x1[1];
+        a.x[2][i] = x1[2];
 
         // Esirkepov: shapes before (S0) and after (S1) the move on a common window starting one
         // node below the old support; the current along an axis is the running sum of the
@@ -316,9 +322,9 @@ void push_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, Vec
         for (int c = 0; c < 3; ++c) {
             first[c] = node[c] - 1;
             float w1[support];
-            int n1 = S::first_node(s1[c]);
-            S::weights(s1[c], n1, w1);
-            int off = n1 - first[c];  // 0, 1 or 2
+            int n1 = S::first_node(x1[c]);
+            S::weights(x1[c], n1, w1);
+            int off = n1 - org[c] - first[c];  // 0, 1 or 2
             IRIS_UNROLL
             for (int m = 0; m < W; ++m) {
                 float old_w = (m >= 1 && m <= support) ? wn[c][m - 1] : 0.0f;
@@ -389,15 +395,17 @@ void density_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, 
                     float mass, float charge_scale, float energy_scale) {
     using S = Shape<Order>;
     constexpr int support = S::support;
-    const float lo0 = float(l.lo.x - l.guard) + shift, lo1 = float(l.lo.y - l.guard) + shift,
-                lo2 = float(l.lo.z - l.guard) + shift;
-    parallel_for(backend, "deposit density", count, [=] IRIS_CPU_GPU(int64_t i) {
-        float s[3] = {a.x[0][i] - lo0, a.x[1][i] - lo1, a.x[2][i] - lo2};
+    const int o0 = l.lo.x - l.guard, o1 = l.lo.y - l.guard, o2 = l.lo.z - l.guard;
+    launch(backend, "deposit density", count, [=] IRIS_CPU_GPU(int64_t i) {
+        // The same weights as the current deposit (global positions, see push_kernel).
+        const int org[3] = {o0, o1, o2};
         int node[3];
         float w[3][support];
         for (int c = 0; c < 3; ++c) {
-            node[c] = S::first_node(s[c]);
-            S::weights(s[c], node[c], w[c]);
+            float x = a.x[c][i] - shift;
+            int n = S::first_node(x);
+            S::weights(x, n, w[c]);
+            node[c] = n - org[c];
         }
         float value;
         if (what == 0) {

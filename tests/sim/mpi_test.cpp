@@ -1,0 +1,84 @@
+// Tests across bricks, run under `mpirun -np 8` (and on one rank, where the decomposition test
+// has nothing to compare and is skipped): charge conservation with particles crossing borders,
+// and the same fields from one brick and from 2x2x2 bricks.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "sim/simulation.h"
+#include "sim_test_support.h"
+
+namespace iris::sim {
+namespace {
+
+using test::mpi_rank;
+using test::mpi_size;
+using test::scenario_config;
+
+// The decomposition for the MPI size: 8 -> 2x2x2, 4 -> 2x2x1, 2 -> 2x1x1, else all along x.
+Int3 decomposition_for(int ranks) {
+    if (ranks == 8) return {2, 2, 2};
+    if (ranks == 4) return {2, 2, 1};
+    return {ranks, 1, 1};
+}
+
+void gauss_law(int shape) {
+    // A hot (10 keV) plasma: electrons cross several brick borders in 500 steps, and some cross
+    // the periodic wrap too.
+    SimConfig c = scenario_config("thermal", test::large() ? Int3{64, 64, 64} : Int3{16, 16, 16});
+    c.decomposition = decomposition_for(mpi_size());
+    c.temperature = 10;
+    c.ppc = 4;
+    c.shape = shape;
+    finish_config(c, mpi_size());
+    Simulation sim(c, MPI_COMM_WORLD);
+    double worst = sim.gauss_residual();
+    for (int n = 1; n <= 500; ++n) {
+        sim.step();
+        if (n % 50 == 0) worst = std::max(worst, sim.gauss_residual());
+    }
+    if (mpi_rank() == 0) std::printf("Gauss law (%s, %d ranks): largest residual %.3g\n", shape == 1 ? "CIC" : "TSC", mpi_size(), worst);
+    EXPECT_LT(worst, 1e-5);
+}
+
+TEST(GaussLaw, ResidualStaysAtRoundOffTSC) { gauss_law(2); }
+TEST(GaussLaw, ResidualStaysAtRoundOffCIC) { gauss_law(1); }
+
+TEST(Decomposition, OneBrickAndEightBricksGiveTheSameFields) {
+    if (mpi_size() != 8) GTEST_SKIP() << "needs mpirun -np 8";
+    SimConfig c = scenario_config("thermal", {16, 16, 16});
+    c.ppc = 4;
+    c.temperature = 1;
+    finish_config(c, 1);
+    const int steps = 100;
+    // The one-brick run on rank 0 alone.
+    std::vector<float> reference[3];
+    if (mpi_rank() == 0) {
+        Simulation one(c, MPI_COMM_SELF);
+        for (int n = 0; n < steps; ++n) one.step();
+        for (int a = 0; a < 3; ++a) reference[a] = test::gather_component(one, one.fields().e, a);
+    }
+    SimConfig d = c;
+    d.decomposition = {2, 2, 2};
+    Simulation eight(d, MPI_COMM_WORLD);
+    for (int n = 0; n < steps; ++n) eight.step();
+    double diff = 0, scale = 0;
+    for (int a = 0; a < 3; ++a) {
+        std::vector<float> mine = test::gather_component(eight, eight.fields().e, a);
+        if (mpi_rank() != 0) continue;
+        for (size_t i = 0; i < mine.size(); ++i) {
+            diff = std::max(diff, double(std::fabs(mine[i] - reference[a][i])));
+            scale = std::max(scale, double(std::fabs(reference[a][i])));
+        }
+    }
+    if (mpi_rank() == 0) {
+        std::printf("decomposition: max |E(8 ranks) - E(1 rank)| / max |E| = %.3g after %d steps\n", diff / scale, steps);
+        EXPECT_GT(scale, 0);
+        EXPECT_LT(diff / scale, 1e-4);
+    }
+}
+
+}  // namespace
+}  // namespace iris::sim

@@ -1,0 +1,212 @@
+// Physics validation on one rank: each test runs a scenario and compares a measured rate or
+// frequency with the analytic value. Sizes are CI-small on the CPU; IRIS_SIM_TEST_LARGE=1 (the gpu
+// label) runs larger grids and more particles.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "sim/simulation.h"
+#include "sim/units.h"
+#include "sim_test_support.h"
+
+namespace iris::sim {
+namespace {
+
+using test::large;
+using test::scenario_config;
+
+// Internal plasma frequency of the configured electron density (time unit dx/c).
+double internal_plasma_frequency(const Simulation& sim) { return std::sqrt(sim.config().density / sim.units().density); }
+
+// Σ E_x(i+½) sin(k x) over the grid: the amplitude of the seeded wave's field.
+double wave_projection(Simulation& sim, int mode) {
+    const Layout& l = sim.fields().layout;
+    std::vector<float> ex = test::owned_component(sim, sim.fields().e, 0);
+    const double k = 2 * kPi * mode / sim.config().cells.x;
+    double s = 0;
+    for (int64_t n = 0; n < l.owned_volume(); ++n) {
+        int i = int(n % l.cells.x) + l.lo.x;
+        s += ex[size_t(n)] * std::sin(k * (i + 0.5));
+    }
+    return sim.domain().sum(s);
+}
+
+// Angular frequency from the zero crossings of a series sampled every `dt`.
+double frequency_from_crossings(const std::vector<double>& v, double dt) {
+    std::vector<double> crossings;
+    for (size_t i = 1; i < v.size(); ++i)
+        if ((v[i - 1] < 0) != (v[i] < 0)) crossings.push_back((double(i - 1) + v[i - 1] / (v[i - 1] - v[i])) * dt);
+    if (crossings.size() < 3) return 0;
+    double half_period = (crossings.back() - crossings.front()) / double(crossings.size() - 1);
+    return kPi / half_period;
+}
+
+double langmuir_frequency(SimConfig c, int periods, double* expected_warm) {
+    finish_config(c, 1);
+    Simulation sim(c, MPI_COMM_SELF);
+    const double wp = internal_plasma_frequency(sim);
+    const double dt = c.dt / sim.units().time;
+    int steps = int(periods * 2 * kPi / wp / dt);
+    std::vector<double> series;
+    for (int n = 0; n < steps; ++n) {
+        sim.step();
+        series.push_back(wave_projection(sim, int(c.mode)));
+    }
+    // Bohm–Gross: ω² = ω_p² + 3 k² v_th², v_th² = kT/m (c = 1).
+    double k = 2 * kPi * double(c.mode) / c.cells.x;
+    double vth2 = c.temperature / kElectronRestEnergyKeV;
+    *expected_warm = std::sqrt(wp * wp + 3 * k * k * vth2);
+    return frequency_from_crossings(series, dt) / wp;
+}
+
+TEST(Langmuir, ColdPlasmaOscillatesAtThePlasmaFrequency) {
+    SimConfig c = scenario_config("langmuir", {64, 4, 4});
+    c.ppc = large() ? 64 : 16;
+    double warm = 0;
+    double ratio = langmuir_frequency(c, 5, &warm);
+    std::printf("cold Langmuir: omega / omega_p = %.5f\n", ratio);
+    EXPECT_NEAR(ratio, 1.0, 0.02);
+}
+
+TEST(Langmuir, WarmPlasmaFollowsBohmGross) {
+    // k λ_D = 0.3: the thermal correction raises ω by 13 %, well above the tolerance.
+    SimConfig c = scenario_config("langmuir", {64, 4, 4});
+    c.ppc = large() ? 256 : 64;
+    c.amplitude = 0.05;
+    const double k = 2 * kPi / c.cells.x;                  // per x cell
+    const double skin = 0.05 / 1.0;                         // langmuir cells are 0.05 c/ω_p
+    const double debye = 0.3 / k * skin;                    // in c/ω_p: λ_D ω_p / c = v_th / c
+    c.temperature = debye * debye * kElectronRestEnergyKeV;
+    double warm = 0;
+    double ratio = langmuir_frequency(c, 5, &warm);
+    SimConfig probe = c;
+    finish_config(probe, 1);
+    Simulation sim(probe, MPI_COMM_SELF);
+    double expected = warm / internal_plasma_frequency(sim);
+    std::printf("warm Langmuir (%.2f keV): omega / omega_p = %.5f, Bohm-Gross %.5f\n", c.temperature, ratio, expected);
+    EXPECT_GT(expected, 1.1);
+    EXPECT_NEAR(ratio / expected, 1.0, 0.05);
+    EXPECT_NEAR((ratio - 1) / (expected - 1), 1.0, 0.25);  // the correction itself
+}
+
+TEST(VacuumLight, PulseMovesAtTheYeeGroupVelocity) {
+    // A plane wave packet along x (λ = 10 cells, envelope σ = 40 cells) in a periodic box: the
+    // centroid of its energy moves at the numerical group velocity of the Yee scheme,
+    // v_g = cos(k dx/2) / cos(ω dt/2) with sin(ω dt/2) = (c dt/dx) sin(k dx/2).
+    SimConfig c = scenario_config("thermal", {512, 4, 4});
+    c.ppc = 0;
+    finish_config(c, 1);
+    Simulation sim(c, MPI_COMM_SELF);
+    Fields& f = sim.fields();
+    const Layout& l = f.layout;
+    const double dt = c.dt / sim.units().time;
+    const double k = 2 * kPi / 10.0, sigma = 40.0, x0 = 128.0;
+    const double omega = 2 / dt * std::asin(dt * std::sin(k / 2));
+    std::vector<float> e(f.e.size(), 0.0f), b(f.b.size(), 0.0f);
+    for (int kk = 0; kk < l.extent.z; ++kk)
+        for (int j = 0; j < l.extent.y; ++j)
+            for (int i = 0; i < l.extent.x; ++i) {
+                // E_z at (i, j, k+½) and time 0; B_y at (i+½, j, k+½), also time 0 (both stored at integer steps).
+                double xe = i - l.guard, xb = i - l.guard + 0.5;
+                double ez = std::exp(-0.5 * std::pow((xe - x0) / sigma, 2)) * std::cos(k * xe);
+                // B_y = -E_z for a wave along +x (E×B along +x). Stored B is half a step off the
+                // wave's own B; the tiny mismatch launches a backward wave of ~1e-3 amplitude, whose
+                // energy (1e-6) does not move the centroid.
+                double by = -std::exp(-0.5 * std::pow((xb - x0) / sigma, 2)) * std::cos(k * xb);
+                e[size_t(2 * l.volume() + l.index(i, j, kk))] = float(ez);
+                b[size_t(1 * l.volume() + l.index(i, j, kk))] = float(by);
+            }
+    f.e.upload(e.data(), e.size());
+    f.b.upload(b.data(), b.size());
+    auto centroid = [&]() {
+        std::vector<float> ez = test::owned_component(sim, f.e, 2);
+        double s = 0, sx = 0;
+        for (int64_t n = 0; n < l.owned_volume(); ++n) {
+            double w = double(ez[size_t(n)]) * ez[size_t(n)];
+            s += w;
+            sx += w * double(n % l.cells.x);
+        }
+        return sx / s;
+    };
+    std::vector<double> t, x;
+    const int steps = 450;  // ~250 cells, staying clear of the periodic wrap
+    for (int n = 0; n <= steps; ++n) {
+        if (n % 10 == 0 && n >= 50) {
+            t.push_back(n * dt);
+            x.push_back(centroid());
+        }
+        if (n < steps) sim.step();
+    }
+    const double vg = std::cos(k / 2) / std::cos(omega * dt / 2);
+    const double measured = test::slope(t, x);
+    std::printf("vacuum pulse: group velocity %.5f c, Yee %.5f c\n", measured, vg);
+    EXPECT_NEAR(measured / vg, 1.0, 0.01);
+    EXPECT_GT(std::fabs(measured - 1.0), 0.02);  // the test tells Yee from the exact light speed
+}
+
+// Field energy in B over time, for growth-rate fits; times in 1/ω_p.
+struct Series {
+    std::vector<double> t, magnetic, electric;
+};
+
+Series run_series(Simulation& sim, int steps) {
+    Series s;
+    const double wp = internal_plasma_frequency(sim);
+    const double dt = sim.config().dt / sim.units().time;
+    for (int n = 0; n < steps; ++n) {
+        sim.step();
+        Energies e = sim.energies();
+        s.t.push_back(sim.step_index() * dt * wp);
+        s.magnetic.push_back(e.b);
+        s.electric.push_back(e.e);
+    }
+    return s;
+}
+
+TEST(Weibel, MagneticEnergyGrowsAtTheFilamentationRate) {
+    SimConfig c = scenario_config("weibel", large() ? Int3{128, 4, 128} : Int3{48, 4, 48});
+    c.ppc = large() ? 32 : 8;
+    finish_config(c, 1);
+    Simulation sim(c, MPI_COMM_SELF);
+    Series s = run_series(sim, 330);
+    const double gamma0 = 1 / std::sqrt(1 - c.drift * c.drift);
+    const double expected = c.drift / std::sqrt(gamma0);  // field growth rate in ω_p; energy grows at twice it
+    const double measured = test::field_growth_rate(s.t, s.magnetic, 1e-3, 1e-1);
+    std::printf("Weibel: field growth rate %.4f omega_p, cold theory %.4f (B energy %.3g -> %.3g J)\n", measured,
+                expected, s.magnetic.front(), *std::max_element(s.magnetic.begin(), s.magnetic.end()));
+    EXPECT_NEAR(measured / expected, 1.0, 0.2);
+}
+
+TEST(KelvinHelmholtz, ShearLayerGrowsAtTheESKHIRate) {
+    SimConfig c = scenario_config("khi", large() ? Int3{128, 128, 4} : Int3{64, 64, 4});
+    c.ppc = large() ? 25 : 4;
+    finish_config(c, 1);
+    Simulation sim(c, MPI_COMM_SELF);
+    Series s = run_series(sim, large() ? 900 : 900);
+    const double gamma0 = 1 / std::sqrt(1 - c.drift * c.drift);
+    const double expected = 1 / (std::sqrt(8.0) * gamma0);
+    const double measured = test::field_growth_rate(s.t, s.magnetic, 1e-3, 1e-1);
+    std::printf("KHI: field growth rate %.4f omega_p, theory %.4f (B energy %.3g -> %.3g J)\n", measured, expected,
+                s.magnetic.front(), *std::max_element(s.magnetic.begin(), s.magnetic.end()));
+    EXPECT_NEAR(measured / expected, 1.0, 0.2);
+}
+
+TEST(Thermal, TotalEnergyIsConservedOver1000Steps) {
+    SimConfig c = scenario_config("thermal", large() ? Int3{64, 64, 64} : Int3{16, 8, 8});
+    c.ppc = large() ? 16 : 8;
+    finish_config(c, 1);
+    Simulation sim(c, MPI_COMM_SELF);
+    const double start = sim.energies().total();
+    double worst = 0;
+    for (int n = 1; n <= 1000; ++n) {
+        sim.step();
+        if (n % 100 == 0) worst = std::max(worst, std::fabs(sim.energies().total() / start - 1));
+    }
+    std::printf("thermal plasma: largest relative change of the total energy over 1000 steps %.3g\n", worst);
+    EXPECT_LT(worst, 0.01);
+}
+
+}  // namespace
+}  // namespace iris::sim

@@ -7,6 +7,7 @@
 #include <mpi.h>
 
 #include "bench/composite_benchmark.h"
+#include "bench/pic_benchmark.h"
 #include "bench/render_benchmark.h"
 #include "core/error.h"
 
@@ -17,6 +18,7 @@ namespace {
 const char* kUsage = R"(usage: iris-bench render [--set 7.1|7.2|target|all|smoke] [--repeat N]
                          [--backend cpu|cuda] [--sampling auto|direct|derived|texture] [--options-too]
        mpirun -np P iris-bench composite [--repeat N] [--dense] [--float16]
+       [mpirun -np P] iris-bench pic [--set khi|lwfa|all|smoke] [--repeat STEPS] [--backend cpu|cuda]
 Times the ray caster on built-in laser-wakefield-like data made on the device, in the thesis's
 chapter 7 view (an oblique bird's-eye view filling the screen, Red-Green, default opacity):
   7.1     image sizes 512x512 .. 3840x2160 on a 64x128x128 brick, J (nearest) and E (trilinear)
@@ -26,7 +28,9 @@ chapter 7 view (an oblique bird's-eye view filling the screen, Red-Green, defaul
           empty-space skipping
 Prints median, min and max ms per frame over N frames (default 20) after 3 warm-up frames.
 composite times direct-send, binary-swap and radix-k (k=4) on 1024x1024, 1600x1200, 1920x1080 and
-4096x4096 RGBA float images (sparse brick rectangles unless --dense) and the bytes each rank sends.)";
+4096x4096 RGBA float images (sparse brick rectangles unless --dense) and the bytes each rank sends.
+pic times the simulation (KHI-like: TSC, 25 ppc; LWFA-like: 2 ppc, laser): ns per particle and step
+(push, gather, deposit, migration), field-solver cells per second, ms per step.)";
 
 int run(int argc, char** argv) {
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
@@ -34,8 +38,8 @@ int run(int argc, char** argv) {
         return argc < 2 ? 2 : 0;
     }
     std::string command = argv[1];
-    if (command != "render" && command != "composite")
-        throw Error("unknown benchmark '" + command + "' (expected render or composite)");
+    if (command != "render" && command != "composite" && command != "pic")
+        throw Error("unknown benchmark '" + command + "' (expected render, composite or pic)");
     bool dense = false, half = false;
     std::string set = "all", sampling = "auto", backend_text;
     int repeat = 20;
@@ -67,14 +71,15 @@ int run(int argc, char** argv) {
     }
     if (command == "composite") return composite_benchmark(repeat, dense, half);
     Backend backend = backend_text.empty() ? (cuda_available() ? Backend::cuda : Backend::cpu) : parse_backend(backend_text);
+    if (command == "pic") return pic_benchmark(backend, set == "all" ? "all" : set, repeat);
     return render_benchmark(backend, set, repeat, sampling, options_too);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    // Only the compositing benchmark needs MPI; the render benchmark runs where no MPI runtime is.
-    bool mpi = argc > 1 && std::strcmp(argv[1], "composite") == 0;
+    // Only the compositing and simulation benchmarks need MPI; the render benchmark runs where no MPI runtime is.
+    bool mpi = argc > 1 && (std::strcmp(argv[1], "composite") == 0 || std::strcmp(argv[1], "pic") == 0);
     if (mpi) MPI_Init(&argc, &argv);
     int code = 0;
     try {

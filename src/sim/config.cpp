@@ -46,7 +46,9 @@ void apply_scenario_defaults(const std::string& scenario, SimConfig& c) {
         // ions stream with their electrons so that every layer is neutral and carries no current.
         c.cells = {64, 64, 4};
         c.cell[0] = c.cell[1] = c.cell[2] = 0.1 * skin;
-        c.temperature = 0;
+        // A little temperature: with cold pairs sharing positions and velocities, the fields
+        // stay at round-off (1e-20 J) and the instability has no seed.
+        c.temperature = 0.1;
         c.drift = 0.2;
         c.ppc = 25;
         c.mobile_ions = true;

@@ -116,6 +116,11 @@ void Simulation::fill_j_guards() {
 void Simulation::step() {
     Fields& f = *fields_;
     Domain& d = *domain_;
+    std::unique_ptr<Stopwatch> watch;
+    if (timing_) {
+        watch = std::make_unique<Stopwatch>(config_.backend);
+        watch->start();
+    }
     // Particles see E^n, B^n and deposit J^{n+½} from their move x^n -> x^{n+1}.
     f.j.zero();
     for (auto& s : species_) push_and_deposit(*s, f, push_);
@@ -133,6 +138,10 @@ void Simulation::step() {
     for (auto& s : species_)
         if (s->pushed()) s->migrate(d);
 
+    if (watch) {
+        timings_.particles_ms += watch->stop_ms();
+        watch->start();
+    }
     // Leap-frog: B^{n+½}, E^{n+1}, B^{n+1}; guards after every update.
     float* e = f.e.data();
     float* b = f.b.data();
@@ -144,6 +153,10 @@ void Simulation::step() {
     advance_b(f, solver_, 0.5f * solver_.dt);
     apply_absorber(f, absorber_);
     d.fill_guards(eb, 2);
+    if (watch) {
+        timings_.fields_ms += watch->stop_ms();
+        ++timings_.steps;
+    }
     ++step_;
 
     if (config_.moving_window) {

@@ -30,6 +30,14 @@ struct Energies {
     double total() const { return e + b + total_kinetic(); }
 };
 
+// Where a step's time goes, when timing is on (CUDA events on the GPU): the particle phase
+// (gather, push, deposit, current guard exchange, migration) and the field solver (B, E updates,
+// absorber, guard exchanges).
+struct StepTimings {
+    double particles_ms = 0, fields_ms = 0;
+    long long steps = 0;
+};
+
 class Simulation {
 public:
     static constexpr int kGuard = 3;
@@ -41,6 +49,9 @@ public:
     void step();
     uint64_t step_index() const { return step_; }
     double time() const { return step_ * config_.dt; }  // seconds
+
+    void set_timing(bool on) { timing_ = on; }
+    StepTimings& timings() { return timings_; }
 
     // Collective measurements.
     Energies energies();
@@ -86,6 +97,8 @@ private:
     uint64_t step_ = 0;
     int window_offset_y_ = 0;
     bool j_guards_valid_ = false;
+    bool timing_ = false;
+    StepTimings timings_;
     Buffer<float> scratch_, smooth_scratch_, rho_;
     Buffer<double> reduce_scratch_;
 };

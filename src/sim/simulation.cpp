@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "exec/parallel_for.h"
+#include "sim/launch.h"
 #include "sim/atomic.h"
 #include "sim/reduce.h"
 
@@ -15,7 +15,7 @@ namespace {
 // Every stored cell of a 3-component array takes the value one cell above along y (zero at the top).
 void shift_down_y(Backend backend, const Layout l, float* data, float* scratch) {
     const int64_t volume = l.volume(), sy = l.stride(1);
-    parallel_for(backend, "shift window", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) {
+    launch(backend, "shift window", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) {
         int64_t n = t % volume;
         int j = int((n / l.extent.x) % l.extent.y);
         scratch[t] = j + 1 < l.extent.y ? data[t + sy] : 0.0f;
@@ -25,7 +25,7 @@ void shift_down_y(Backend backend, const Layout l, float* data, float* scratch) 
 
 template <typename Body>
 void derive_cells(Backend backend, const Layout l, float* out, Body body) {
-    parallel_for(backend, "derived quantity", l.owned_volume(), [=] IRIS_CPU_GPU(int64_t n) {
+    launch(backend, "derived quantity", l.owned_volume(), [=] IRIS_CPU_GPU(int64_t n) {
         int64_t s = l.owned_index(n);
         out[s] = body(s);
     });
@@ -116,6 +116,11 @@ void Simulation::fill_j_guards() {
 void Simulation::step() {
     Fields& f = *fields_;
     Domain& d = *domain_;
+    std::unique_ptr<Stopwatch> watch;
+    if (timing_) {
+        watch = std::make_unique<Stopwatch>(config_.backend);
+        watch->start();
+    }
     // Particles see E^n, B^n and deposit J^{n+½} from their move x^n -> x^{n+1}.
     f.j.zero();
     for (auto& s : species_) push_and_deposit(*s, f, push_);
@@ -133,6 +138,10 @@ void Simulation::step() {
     for (auto& s : species_)
         if (s->pushed()) s->migrate(d);
 
+    if (watch) {
+        timings_.particles_ms += watch->stop_ms();
+        watch->start();
+    }
     // Leap-frog: B^{n+½}, E^{n+1}, B^{n+1}; guards after every update.
     float* e = f.e.data();
     float* b = f.b.data();
@@ -144,6 +153,10 @@ void Simulation::step() {
     advance_b(f, solver_, 0.5f * solver_.dt);
     apply_absorber(f, absorber_);
     d.fill_guards(eb, 2);
+    if (watch) {
+        timings_.fields_ms += watch->stop_ms();
+        ++timings_.steps;
+    }
     ++step_;
 
     if (config_.moving_window) {

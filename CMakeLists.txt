@@ -32,6 +32,8 @@ find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)
+enable_language(C)  # FindHDF5 probes the library with the C compiler
+find_package(HDF5 REQUIRED COMPONENTS C)  # serial libhdf5: openPMD output (src/io/openpmd.cpp)
 
 # Files that launch kernels through the parallel-for layer: compiled by nvcc when CUDA is on, so
 # that one source serves both backends.

@@ -12,9 +12,10 @@ add_library(iris_render STATIC
 iris_kernel_sources(render/renderer.cpp render/preintegration.cpp render/empty_space.cpp)
 target_link_libraries(iris_render PUBLIC iris_exec)
 
-add_library(iris_io STATIC io/raw.cpp io/pfm.cpp io/png.cpp io/synthetic.cpp)
+add_library(iris_io STATIC io/raw.cpp io/pfm.cpp io/png.cpp io/synthetic.cpp io/openpmd.cpp)
 iris_kernel_sources(io/synthetic.cpp)
-target_link_libraries(iris_io PUBLIC iris_exec PRIVATE PNG::PNG)
+target_link_libraries(iris_io PUBLIC iris_exec MPI::MPI_CXX PRIVATE PNG::PNG HDF5::HDF5)
+target_compile_definitions(iris_io PRIVATE IRIS_VERSION="${PROJECT_VERSION}")
 
 add_library(iris_composite STATIC composite/decomposition.cpp composite/serial.cpp composite/compositor.cpp
   composite/pixels.cpp composite/distributed.cpp)

@@ -26,3 +26,4 @@ foreach(spec "1|1 1 1" "2|2 1 1 1 2 1 1 1 2" "3|3 1 1" "4|2 2 1 2 1 2 1 2 2" "5|
 endforeach()
 
 add_subdirectory(cli)
+add_subdirectory(io)

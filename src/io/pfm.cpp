@@ -32,8 +32,17 @@ std::vector<Vec3> read_pfm(const std::string& path, int& width, int& height) {
     double scale = 0;
     in >> magic >> width >> height >> scale;
     in.get();
-    if (magic != "PF" || width < 1 || height < 1 || scale >= 0)
+    if (!in || magic != "PF" || width < 1 || height < 1 || scale >= 0)
         throw Error(path + ": not a little-endian colour PFM");
+    // The header's size before allocating it: a few bytes may claim gigapixels.
+    std::streamoff start = in.tellg();
+    in.seekg(0, std::ios::end);
+    std::streamoff available = in.tellg() - start;
+    in.seekg(start);
+    unsigned long long needed = 12ULL * (unsigned long long)width * (unsigned long long)height;
+    if (!in || (unsigned long long)available < needed)
+        throw Error(path + ": truncated (" + std::to_string(width) + "x" + std::to_string(height) + " pixels need " +
+                    std::to_string(needed) + " bytes, the file has " + std::to_string(available) + ")");
     std::vector<Vec3> pixels(size_t(width) * height);
     std::vector<float> row(size_t(width) * 3);
     for (int y = height - 1; y >= 0; --y) {

@@ -1,0 +1,49 @@
+#!/bin/bash
+# Fuzzing: builds the libFuzzer targets of fuzz/ (clang, ASan + UBSan, CUDA off) into build-fuzz/
+# and runs each for SECONDS (default 60), starting from its seed corpus fuzz/corpus/<target>.
+# Fails on a crash, a sanitizer report, a leak, a hang (one input over 10 s) or an input needing
+# over 2 GB; the input is kept in build-fuzz/crashes/<target>/ (copy it to fuzz/regressions/<target>/
+# once fixed: ctest replays those). New interesting inputs gather in build-fuzz/corpus/<target>/.
+#   scripts/fuzz.sh [SECONDS] [TARGET...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds="${1:-60}"
+shift || true
+targets="${*:-scene transfer_function paraview raw pfm openpmd}"  # openpmd_hdf5: by hand only (docs/SECURITY.md)
+build=build-fuzz
+mkdir -p "$build"
+CC=clang CXX=clang++ cmake -S . -B "$build" -DIRIS_FUZZ=ON -DIRIS_ENABLE_CUDA=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  > "$build/configure.log" 2>&1 || { cat "$build/configure.log"; exit 1; }
+names=""
+for t in $targets; do names="$names fuzz_$t"; done
+# shellcheck disable=SC2086
+cmake --build "$build" -j"$(nproc)" --target $names > "$build/build.log" 2>&1 || { tail -50 "$build/build.log"; exit 1; }
+
+failed=""
+for t in $targets; do
+  mkdir -p "$build/corpus/$t" "$build/crashes/$t"
+  options="-rss_limit_mb=2048"
+  export ASAN_OPTIONS="" LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp"
+  case "$t" in
+    scene | transfer_function | paraview) options="$options -dict=fuzz/json.dict" ;;
+    # libhdf5 sizes its metadata cache from the file: a malformed file makes it ask for hundreds of
+    # GB, which the real malloc refuses and libhdf5 reports as an error. Let the sanitizer's
+    # allocator refuse it the same way instead of counting it as a crash (libFuzzer then
+    # still fails on an input that really holds over 2 GB).
+    openpmd) options="$options -malloc_limit_mb=1048576"; export ASAN_OPTIONS="allocator_may_return_null=1" ;;
+  esac
+  log="$build/fuzz_$t.log"
+  start=$(date +%s)
+  # shellcheck disable=SC2086
+  if "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -print_final_stats=1 \
+      -artifact_prefix="$build/crashes/$t/" $options "$build/corpus/$t" "fuzz/corpus/$t" > "$log" 2>&1; then
+    runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+    cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)
+    echo "fuzz $t: ok, $runs inputs in $(( $(date +%s) - start )) s, $cov"
+  else
+    echo "fuzz $t: FAILED (log $log, input in $build/crashes/$t/)"
+    grep -E "ERROR|SUMMARY|runtime error|property violated" "$log" | head -5 || tail -20 "$log"
+    failed="$failed $t"
+  fi
+done
+[ -z "$failed" ] || { echo "fuzzing failed:$failed"; exit 1; }

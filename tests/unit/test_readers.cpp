@@ -29,9 +29,11 @@ std::string pfm_error(const std::string& bytes) {
 }
 
 // fuzz/regressions/pfm/gigapixel_header: 17 bytes claiming 388888888 x 12 pixels made read_pfm
-// allocate 56 GB before finding the file truncated.
+// allocate 56 GB before finding the file truncated. (That input, lacking the whitespace after the
+// scale, is now rejected as no PFM; with it, as truncated.)
 TEST(Readers, PfmHeaderClaimingMoreThanTheFileHoldsIsRejectedBeforeAllocating) {
-    std::string e = pfm_error("PF\n388888888 12-1");
+    EXPECT_NE(pfm_error("PF\n388888888 12-1").find("not a little-endian colour PFM"), std::string::npos);
+    std::string e = pfm_error("PF\n388888888 12\n-1\n");
     EXPECT_NE(e.find("truncated"), std::string::npos) << e;
     e = pfm_error("PF\n2147483647 2147483647\n-1\n");
     EXPECT_NE(e.find("truncated"), std::string::npos) << e;

@@ -4,6 +4,7 @@ project(iris LANGUAGES CXX VERSION 0.1)
 # CUDA is optional: with nvcc present the kernels build for the GPU (sm_90 by default) as well as
 # the CPU; without it everything builds and runs on the CPU through OpenMP.
 option(IRIS_ENABLE_CUDA "Build the CUDA backend when nvcc is found" ON)
+option(IRIS_FUZZ "Build fuzz/ with libFuzzer, every library instrumented with ASan and UBSan (clang, CUDA off)" OFF)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
@@ -26,12 +27,21 @@ if(IRIS_ENABLE_CUDA)
   endif()
 endif()
 message(STATUS "Iris CUDA backend: ${IRIS_HAVE_CUDA}")
+if(IRIS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR IRIS_HAVE_CUDA)
+    message(FATAL_ERROR "IRIS_FUZZ needs clang and no CUDA: CC=clang CXX=clang++ -DIRIS_ENABLE_CUDA=OFF (scripts/fuzz.sh)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)
+enable_language(C)  # FindHDF5 probes the library with the C compiler
+find_package(HDF5 REQUIRED COMPONENTS C)  # serial libhdf5: openPMD output (src/io/openpmd.cpp)
 
 # Files that launch kernels through the parallel-for layer: compiled by nvcc when CUDA is on, so
 # that one source serves both backends.
@@ -57,3 +67,4 @@ add_subdirectory(bench)
 add_subdirectory(apps)
 enable_testing()
 add_subdirectory(tests)
+add_subdirectory(fuzz)

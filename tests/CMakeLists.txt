@@ -62,7 +62,8 @@ set_tests_properties(sim_mpi_8 PROPERTIES LABELS "cpu;mpi;sim" ENVIRONMENT "IRIS
 add_test(NAME sim_gpu COMMAND iris_sim_tests --gtest_filter=-GaussLaw.*:Decomposition.*:Weibel.*:KelvinHelmholtz.*)
 set_tests_properties(sim_gpu PROPERTIES LABELS "gpu;sim" SKIP_RETURN_CODE 77
   ENVIRONMENT "IRIS_TEST_BACKEND=cuda;IRIS_SIM_TEST_LARGE=1;${iris_mpi_env}")
-add_test(NAME sim_gpu_mpi_8 COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 8 $<TARGET_FILE:iris_sim_tests>
+add_test(NAME sim_gpu_mpi_8 COMMAND mpirun --oversubscribe -np 8 $<TARGET_FILE:iris_sim_tests>
          --gtest_filter=GaussLaw.*:Decomposition.*)
 set_tests_properties(sim_gpu_mpi_8 PROPERTIES LABELS "gpu;mpi;sim" SKIP_RETURN_CODE 77
   ENVIRONMENT "IRIS_TEST_BACKEND=cuda;OMP_NUM_THREADS=1;${iris_mpi_env}")
+add_subdirectory(io)

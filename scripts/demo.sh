@@ -15,7 +15,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=se
 if command -v nvidia-smi > /dev/null && nvidia-smi -L > /dev/null 2>&1 && build/apps/iris-sim --help 2>&1 | grep -q cuda; then
   ranks=${IRIS_RANKS:-2}; backend=cuda; grid="128 512 128"; size="1024 768"
 else
-  ranks=${IRIS_RANKS:-4}; backend=cpu; grid="32 128 32"; size="640 480"
+  ranks=${IRIS_RANKS:-4}; backend=cpu; grid="32 128 32"; size="480 360"
   export OMP_NUM_THREADS=1  # the ranks share the cores
 fi
 

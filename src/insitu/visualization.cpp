@@ -104,8 +104,10 @@ public:
         if (sources_.empty()) throw Error("insitu: the simulation offers no fields");
         std::string first = std::find(sources_.begin(), sources_.end(), "E_magnitude") != sources_.end() ? "E_magnitude" : sources_[0];
         state_.scene = initial_scene(first, int(width_), int(height_), grid_.cells, grid_.spacing);
+        // Red-Green (the thesis's scale) over an opacity that is exactly zero for weak fields, so that
+        // empty-space skipping passes over the quiet plasma (the thesis's erf curve never reaches zero).
         state_.scene.sources[0].transfer_function = parse_transfer_function(
-            R"({"colormap": "red-green", "opacity": {"erf": {"slope": 5, "offset_x": 0.55, "offset_y": 0.25}}})", "insitu");
+            R"({"colormap": "red-green", "opacity": {"points": [[0, 0], [0.12, 0], [1, 0.6]]}})", "insitu");
         state_.stream.quality = int(quality_);
         if (!scene_file_.empty()) {
             std::ifstream in(scene_file_);

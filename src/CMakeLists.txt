@@ -40,7 +40,7 @@ target_link_libraries(iris_insitu PUBLIC iris_composite iris_net)
 add_library(iris_sim STATIC sim/config.cpp sim/domain.cpp sim/fields.cpp sim/species.cpp sim/laser.cpp
   sim/simulation.cpp sim/diagnostics.cpp sim/output.cpp sim/plugin_host.cpp)
 iris_kernel_sources(sim/domain.cpp sim/fields.cpp sim/species.cpp sim/laser.cpp sim/simulation.cpp)
-target_link_libraries(iris_sim PUBLIC iris_exec MPI::MPI_CXX)
+target_link_libraries(iris_sim PUBLIC iris_exec iris_io MPI::MPI_CXX)
 
 # The visualization server: Boost.Asio/Beast (header-only), no MPI, no CUDA.
 find_package(Boost 1.74 REQUIRED)

@@ -67,3 +67,6 @@ add_test(NAME sim_gpu_mpi_8 COMMAND mpirun --oversubscribe -np 8 $<TARGET_FILE:i
 set_tests_properties(sim_gpu_mpi_8 PROPERTIES LABELS "gpu;mpi;sim" SKIP_RETURN_CODE 77
   ENVIRONMENT "IRIS_TEST_BACKEND=cuda;OMP_NUM_THREADS=1;${iris_mpi_env}")
 add_subdirectory(io)
+add_test(NAME sim_openpmd COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim/openpmd_output.sh $<TARGET_FILE:iris-sim> ${MPIEXEC_EXECUTABLE})
+set_tests_properties(sim_openpmd PROPERTIES LABELS "cpu;mpi;sim" TIMEOUT 120 SKIP_RETURN_CODE 77
+  ENVIRONMENT "OMP_NUM_THREADS=1;${iris_mpi_env}")

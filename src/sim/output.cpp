@@ -1,8 +1,10 @@
 #include "sim/output.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "core/error.h"
+#include "io/openpmd.h"
 
 namespace iris::sim {
 
@@ -54,7 +56,9 @@ MeshBrick collect_mesh_brick(Simulation& sim) {
     for (int a = 0; a < 3; ++a) {
         b.cell_size[size_t(a)] = sim.config().cell[a];
         b.global_offset[size_t(a)] = info.window_offset[a] * sim.config().cell[a];
+        b.periodic[size_t(a)] = sim.config().periodic[a];
     }
+    b.smoothing_passes = sim.config().smoothing;
     b.records.push_back(copy_record(sim, "E", sim.field("E"), kElectricField));
     b.records.push_back(copy_record(sim, "B", sim.field("B"), kMagneticField));
     b.records.push_back(copy_record(sim, "J", sim.field("J"), kCurrentDensity));
@@ -65,25 +69,54 @@ MeshBrick collect_mesh_brick(Simulation& sim) {
     return b;
 }
 
-std::string openpmd_path(const std::string& dir, const std::string& name, uint64_t step) {
-    std::string file = name;
-    auto at = file.find("%T");
-    if (at != std::string::npos) {
-        file.replace(at, 2, std::to_string(step));
-    } else {
-        char suffix[32];
-        std::snprintf(suffix, sizeof suffix, "_%06llu.h5", (unsigned long long)step);
-        file += suffix;
-    }
+std::string openpmd_file_pattern(const std::string& dir, const std::string& name) {
+    std::string file = name.find("%T") == std::string::npos ? name + "_%T.h5" : name;
     return dir.empty() || dir == "." || (!file.empty() && file[0] == '/') ? file : dir + "/" + file;
 }
 
-bool openpmd_available() { return false; }
+std::string openpmd_path(const std::string& dir, const std::string& name, uint64_t step) {
+    std::string path = openpmd_file_pattern(dir, name);
+    path.replace(path.rfind("%T"), 2, std::to_string(step));
+    return path;
+}
 
-void write_mesh_brick(MPI_Comm comm, const std::string& path, const MeshBrick& brick) {
-    // The collective HDF5 writer of src/io/openpmd takes exactly this brick; until this build
-    // links it, output is refused with the reason.
-    throw Error("--openPMD.period: " + path + " cannot be written, this build has no openPMD writer (src/io/openpmd)");
+bool openpmd_available() { return true; }
+
+std::string write_mesh_brick(MPI_Comm comm, const std::string& pattern, const MeshBrick& brick) {
+    OpenPMDIteration iteration;
+    iteration.index = brick.step;
+    iteration.time = brick.time;
+    iteration.dt = brick.dt;
+    iteration.field_solver = "Yee";
+    if (brick.smoothing_passes > 0) {
+        iteration.current_smoothing = "Binomial";
+        iteration.current_smoothing_parameters =
+            "period=1;numPasses=" + std::to_string(brick.smoothing_passes) + ";compensator=false";
+    }
+    OpenPMDGrid grid;
+    grid.cells = brick.global_cells;
+    grid.cell_size = brick.cell_size;
+    for (int a = 0; a < 3; ++a) {
+        grid.window_offset[a] = int(std::lround(brick.global_offset[size_t(a)] / brick.cell_size[size_t(a)]));
+        grid.periodic[size_t(a)] = brick.periodic[size_t(a)];
+    }
+    std::vector<OpenPMDMesh> meshes;
+    for (const MeshRecord& r : brick.records) {
+        OpenPMDMesh m;
+        m.name = r.name;
+        m.components = int(r.data.size());
+        m.unit_si = r.unit_si;
+        m.unit_dimension = r.unit_dimension;
+        m.lo = brick.local_lo;
+        m.hi = {brick.local_lo.x + brick.local_cells.x, brick.local_lo.y + brick.local_cells.y,
+                brick.local_lo.z + brick.local_cells.z};
+        for (size_t c = 0; c < r.data.size() && c < 3; ++c) {
+            m.position[c] = {r.position[c][0], r.position[c][1], r.position[c][2]};
+            m.data[c] = r.data[c].data();
+        }
+        meshes.push_back(m);
+    }
+    return write_openpmd(comm, pattern, iteration, grid, meshes);
 }
 
 }  // namespace iris::sim

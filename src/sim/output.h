@@ -32,18 +32,23 @@ struct MeshBrick {
     std::array<double, 3> cell_size{};     // gridSpacing, m
     std::array<double, 3> global_offset{}; // gridGlobalOffset, m (the moving window's position)
     std::array<std::string, 3> axis_labels{"x", "y", "z"};  // data are x fastest
+    std::array<bool, 3> periodic{true, true, true};
+    long long smoothing_passes = 0;        // binomial passes over J
     std::vector<MeshRecord> records;
 };
 
 // The records of the current step: E, B, J and each species' charge density. Collective.
 MeshBrick collect_mesh_brick(Simulation& sim);
 
-// The file of one step: NAME with %T replaced by the step, or NAME_<step>.h5, inside `dir`.
+// The files of a run: NAME inside `dir`, with "_%T.h5" appended unless NAME holds %T (the step).
+std::string openpmd_file_pattern(const std::string& dir, const std::string& name);
+// The file of one step: the pattern with %T replaced by the step.
 std::string openpmd_path(const std::string& dir, const std::string& name, uint64_t step);
 
 // Writes one step's bricks of all ranks (collective over `comm`) through the HDF5 writer of
-// src/io/openpmd. Throws iris::Error when this build has none or the file cannot be written.
-void write_mesh_brick(MPI_Comm comm, const std::string& path, const MeshBrick& brick);
+// src/io/openpmd into `pattern` (holding %T) and returns the file's path. Throws iris::Error on
+// every rank when the file cannot be written.
+std::string write_mesh_brick(MPI_Comm comm, const std::string& pattern, const MeshBrick& brick);
 
 // Whether write_mesh_brick can write files in this build (checked at start-up, so that
 // --openPMD.period fails in the first second, not after hours).

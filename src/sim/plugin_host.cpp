@@ -1,5 +1,6 @@
 #include "sim/plugin_host.h"
 
+#include <csignal>
 #include <cstdio>
 #include <string>
 
@@ -33,12 +34,27 @@ ParticleRef SimulationData::particles(const std::string& species) {
 
 namespace {
 
-void hold_while_asked(std::vector<Plugin*>& loaded, uint64_t step) {
+// SIGINT or SIGTERM (Ctrl-C on mpirun, which forwards it) asks for a clean stop: the ranks agree on
+// it once per step (and per hold cycle), so that every rank leaves the loop at the same step and the
+// plugins are unloaded (the server is told the simulation finished).
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_stop_signal(int signal) { g_signal = signal; }
+
+bool stop_requested(MPI_Comm comm) {
+    int stop = g_signal != 0;
+    MPI_Allreduce(MPI_IN_PLACE, &stop, 1, MPI_INT, MPI_MAX, comm);
+    return stop != 0;
+}
+
+// Returns false when a stop was requested while holding.
+bool hold_while_asked(std::vector<Plugin*>& loaded, uint64_t step, MPI_Comm comm) {
     bool holding = true;
     while (holding) {
         holding = false;
         for (Plugin* p : loaded) holding = p->hold(step) || holding;
+        if (holding && stop_requested(comm)) return false;
     }
+    return true;
 }
 
 // Set once the command line is accepted: from then on an error may be one rank's alone.
@@ -73,20 +89,23 @@ int run(int argc, char** argv, const std::vector<PluginFactory>& factories, int 
         if (p->load(data)) loaded.push_back(p.get());
     try {
         if (log) log->write(sim);
-        hold_while_asked(loaded, sim.step_index());
-        for (long long n = 0; n < config.steps; ++n) {
+        std::signal(SIGINT, on_stop_signal);
+        std::signal(SIGTERM, on_stop_signal);
+        bool running = hold_while_asked(loaded, sim.step_index(), sim.domain().comm());
+        const std::string openpmd_pattern = openpmd_file_pattern(config.output_dir, config.openpmd_file.empty() ? "simData" : config.openpmd_file);
+        for (long long n = 0; running && n < config.steps; ++n) {
             sim.step();
             uint64_t step = sim.step_index();
             if (log && log->due(step)) log->write(sim);
             if (config.openpmd_period > 0 && step % uint64_t(config.openpmd_period) == 0)
-                write_mesh_brick(sim.domain().comm(), openpmd_path(config.output_dir, config.openpmd_file.empty() ? "simData" : config.openpmd_file, step),
-                                 collect_mesh_brick(sim));
+                write_mesh_brick(sim.domain().comm(), openpmd_pattern, collect_mesh_brick(sim));
             for (Plugin* p : loaded) {
                 uint64_t period = p->period(), start = p->start();
                 if (period > 0 && step >= start && (step - start) % period == 0) p->notify(step);
             }
-            hold_while_asked(loaded, step);
+            running = hold_while_asked(loaded, step, sim.domain().comm()) && !stop_requested(sim.domain().comm());
             progress.update(step);
+            if (!running && rank == 0) std::fprintf(stderr, "iris-sim: stopped by a signal after step %llu\n", (unsigned long long)step);
         }
         progress.finish(sim.step_index());
     } catch (...) {

@@ -216,6 +216,9 @@ void Simulation::on_frame(const net::Message& m) {
 
 void Simulation::queue(const net::Message& m) {
     if (finished_) return;
+    // Steering stops at kMaxQueuedBytes; only error replies and settings go past it. A peer that
+    // sends without ever reading would grow this queue through them: it is let go instead.
+    if (outgoing_bytes_ > 2 * kMaxQueuedBytes) return finish("the simulation does not read what the server sends; closed");
     auto bytes = std::make_shared<std::vector<uint8_t>>(net::encode_frame(m));
     outgoing_bytes_ += bytes->size();
     outgoing_.push_back(std::move(bytes));

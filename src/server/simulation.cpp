@@ -229,9 +229,12 @@ void Simulation::queue(const net::Message& m) {
 void Simulation::write() {
     if (writing_ || outgoing_.empty() || finished_) return;
     writing_ = true;
-    asio::async_write(socket_, asio::buffer(*outgoing_.front()),
-                      asio::bind_executor(strand_, [self = shared_from_this()](boost::system::error_code ec, size_t) {
+    // The handler holds the buffer: finish() may clear the queue while the write is under way.
+    std::shared_ptr<std::vector<uint8_t>> bytes = outgoing_.front();
+    asio::async_write(socket_, asio::buffer(*bytes),
+                      asio::bind_executor(strand_, [self = shared_from_this(), bytes](boost::system::error_code ec, size_t) {
                           self->writing_ = false;
+                          if (self->finished_) return;
                           if (ec) return self->finish("the connection was lost (" + ec.message() + ")");
                           self->outgoing_bytes_ -= self->outgoing_.front()->size();
                           self->outgoing_.pop_front();

@@ -160,7 +160,11 @@ TEST_F(Malformed, FromTheClientSide) {
         EXPECT_NE(m.id, MessageId::VisName);
     }
     // Over the text limit: WebSocket closes that one session (1009); the server goes on.
-    v->send_raw("{\"type\": \"SceneUpdate\", \"value\": {\"x\": \"" + std::string(2u << 20, 'a') + "\"}}");
+    try {
+        v->send_raw("{\"type\": \"SceneUpdate\", \"value\": {\"x\": \"" + std::string(2u << 20, 'a') + "\"}}");
+    } catch (const iris::Error&) {
+        // The server may close before the client has written it all (broken pipe): that is the point.
+    }
     EXPECT_TRUE(eventually([&] { v->receive(10ms); return v->closed(); }));
     expect_serving(*this, "after-client-faults");
 }

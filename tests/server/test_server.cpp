@@ -17,7 +17,8 @@ using Server = ServerFixture;
 
 TEST_F(Server, ListsStreamsAndSteers) {
     TestSimulation sim(server->sim_port(), "lwfa");
-    ASSERT_TRUE(eventually([&] { return listed("lwfa"); }));
+    // Listed from VisName on; the rest of the introduction follows within moments.
+    ASSERT_TRUE(eventually([&] { return listed("lwfa") && list()[0]["sources"].size() == 2; }));
     json entry = list()[0];
     EXPECT_EQ(entry["width"], 64);
     EXPECT_EQ(entry["sources"], json({"E_magnitude", "B_magnitude"}));

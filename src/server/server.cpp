@@ -47,7 +47,8 @@ Server::Server(Settings settings)
     : settings_(std::move(settings)),
       sim_acceptor_(listen_on(io_, settings_.bind, settings_.sim_port, "--sim-port")),
       http_acceptor_(listen_on(io_, settings_.bind, settings_.http_port, "--http-port")),
-      info_socket_(io_) {
+      info_socket_(io_),
+      listen_strand_(asio::make_strand(io_)) {
     if (settings_.info_port >= 0) {
         boost::system::error_code ec;
         udp::endpoint endpoint(asio::ip::make_address(settings_.bind), uint16_t(settings_.info_port));
@@ -73,15 +74,15 @@ void Server::start() {
 }
 
 void Server::accept_simulations() {
-    sim_acceptor_.async_accept(asio::make_strand(io_), [this](boost::system::error_code ec, tcp::socket socket) {
+    sim_acceptor_.async_accept(asio::make_strand(io_), asio::bind_executor(listen_strand_, [this](boost::system::error_code ec, tcp::socket socket) {
         if (!sim_acceptor_.is_open()) return;
         if (!ec) std::make_shared<Simulation>(std::move(socket), registry_, settings_)->start();
         accept_simulations();
-    });
+    }));
 }
 
 void Server::accept_http() {
-    http_acceptor_.async_accept(asio::make_strand(io_), [this](boost::system::error_code ec, tcp::socket socket) {
+    http_acceptor_.async_accept(asio::make_strand(io_), asio::bind_executor(listen_strand_, [this](boost::system::error_code ec, tcp::socket socket) {
         if (!http_acceptor_.is_open()) return;
         if (!ec) {
             // Frames and acknowledgements are latency-bound; Nagle would hold small writes back.
@@ -90,11 +91,11 @@ void Server::accept_http() {
             std::make_shared<HttpSession>(std::move(socket), *web_)->run();
         }
         accept_http();
-    });
+    }));
 }
 
 void Server::receive_info() {
-    info_socket_.async_receive_from(asio::buffer(info_buffer_), info_peer_, [this](boost::system::error_code ec, size_t n) {
+    info_socket_.async_receive_from(asio::buffer(info_buffer_), info_peer_, asio::bind_executor(listen_strand_, [this](boost::system::error_code ec, size_t n) {
         if (!info_socket_.is_open()) return;
         uint8_t query[8] = {uint8_t(net::MessageId::ListVisualizations), 0, 0, 0, 0, 0, 0, 0};
         if (!ec && n >= 8 && std::memcmp(info_buffer_.data(), query, 8) == 0) {
@@ -115,13 +116,14 @@ void Server::receive_info() {
             info_socket_.send_to(asio::buffer(reply), info_peer_, 0, send_error);  // UDP: never blocks for long
         }
         receive_info();
-    });
+    }));
 }
 
 void Server::stop() {
     if (stopped_) return;
     stopped_ = true;
-    asio::post(io_, [this] {
+    // On the listeners' strand: their handlers may be running on another thread right now.
+    asio::post(listen_strand_, [this] {
         boost::system::error_code ec;
         sim_acceptor_.close(ec);
         http_acceptor_.close(ec);

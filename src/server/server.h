@@ -6,6 +6,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/ip/udp.hpp>
+#include <boost/asio/strand.hpp>
 
 #include <array>
 #include <memory>
@@ -48,6 +49,7 @@ private:
     boost::asio::io_context io_;
     boost::asio::ip::tcp::acceptor sim_acceptor_, http_acceptor_;
     boost::asio::ip::udp::socket info_socket_;
+    boost::asio::strand<boost::asio::io_context::executor_type> listen_strand_;  // acceptors, UDP socket
     boost::asio::ip::udp::endpoint info_peer_;
     std::array<uint8_t, 512> info_buffer_;
     std::unique_ptr<WebContext> web_;

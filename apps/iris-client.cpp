@@ -139,7 +139,7 @@ json message_for(const std::vector<std::string>& words) {
     if (!id) throw Error("unknown message " + type);
     using M = iris::net::MessageId;
     if (v.empty()) return m;
-    if (type == "SceneUpdate" && v.size() == 1 && v[0].front() != '{') {
+    if (type == "SceneUpdate" && v.size() == 1 && !v[0].empty() && v[0].front() != '{') {
         std::ifstream in(v[0]);
         if (!in) throw Error(v[0] + ": cannot read");
         std::stringstream text;
@@ -149,7 +149,7 @@ json message_for(const std::vector<std::string>& words) {
         m["value"] = doc;
         return m;
     }
-    if (v.size() == 1 && (v[0].front() == '[' || v[0].front() == '{' || v[0].front() == '"')) {
+    if (v.size() == 1 && !v[0].empty() && (v[0].front() == '[' || v[0].front() == '{' || v[0].front() == '"')) {
         json value = json::parse(v[0], nullptr, false);
         if (value.is_discarded()) throw Error(type + ": '" + v[0] + "' is not valid JSON");
         m["value"] = value;

@@ -9,6 +9,13 @@
 //    introduction callback's messages go out first (VisName, ImageSize, ... PROTOCOL.md §1).
 //  - Received messages are validated (as sent by the server); poll() hands out the valid ones in
 //    order. An invalid one is answered with Error and still counted in applied().
+//
+// On rank 0 of a plugin, in outline:
+//     SimLink link({.host = ip, .port = port}, [&] { std::lock_guard l(state_mutex); return introduction(); });
+//     each cycle:  for (auto& r : link.poll()) apply(r.message);     // then broadcast to the ranks
+//                  header.applied = link.applied(); header.dropped = link.frames_dropped();
+//                  link.send_frame(make_image(header, encode_jpeg(rgb, w, h, quality)));
+//     after every change of state:  link.send(make_json_text(MessageId::SceneState, scene_to_json(scene)));
 #pragma once
 
 #include <atomic>

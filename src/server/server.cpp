@@ -4,6 +4,7 @@
 #include <boost/asio/strand.hpp>
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <random>
 
@@ -48,7 +49,9 @@ Server::Server(Settings settings)
       sim_acceptor_(listen_on(io_, settings_.bind, settings_.sim_port, "--sim-port")),
       http_acceptor_(listen_on(io_, settings_.bind, settings_.http_port, "--http-port")),
       info_socket_(io_),
-      listen_strand_(asio::make_strand(io_)) {
+      listen_strand_(asio::make_strand(io_)),
+      simulations_open_(settings_.max_simulations),
+      clients_open_(settings_.max_clients) {
     if (settings_.info_port >= 0) {
         boost::system::error_code ec;
         udp::endpoint endpoint(asio::ip::make_address(settings_.bind), uint16_t(settings_.info_port));
@@ -76,7 +79,12 @@ void Server::start() {
 void Server::accept_simulations() {
     sim_acceptor_.async_accept(asio::make_strand(io_), asio::bind_executor(listen_strand_, [this](boost::system::error_code ec, tcp::socket socket) {
         if (!sim_acceptor_.is_open()) return;
-        if (!ec) std::make_shared<Simulation>(std::move(socket), registry_, settings_)->start();
+        if (!ec) {
+            if (auto slot = simulations_open_.take())
+                std::make_shared<Simulation>(std::move(socket), registry_, settings_, std::move(slot))->start();
+            else
+                std::fputs("iris-server: refused a simulation connection: too many open\n", stderr);  // socket closes here
+        }
         accept_simulations();
     }));
 }
@@ -88,7 +96,7 @@ void Server::accept_http() {
             // Frames and acknowledgements are latency-bound; Nagle would hold small writes back.
             boost::system::error_code option_error;
             socket.set_option(tcp::no_delay(true), option_error);
-            std::make_shared<HttpSession>(std::move(socket), *web_)->run();
+            if (auto slot = clients_open_.take()) std::make_shared<HttpSession>(std::move(socket), *web_, std::move(slot))->run();
         }
         accept_http();
     }));

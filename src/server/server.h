@@ -53,6 +53,7 @@ private:
     boost::asio::ip::udp::endpoint info_peer_;
     std::array<uint8_t, 512> info_buffer_;
     std::unique_ptr<WebContext> web_;
+    ConnectionLimit simulations_open_, clients_open_;
     std::vector<std::thread> threads_;
     bool stopped_ = false;
 };

@@ -119,7 +119,8 @@ std::vector<std::shared_ptr<ViewerSession>> WebContext::live() {
 
 // --- HTTP ----------------------------------------------------------------------------------------
 
-HttpSession::HttpSession(tcp::socket socket, WebContext& context) : stream_(std::move(socket)), context_(context) {}
+HttpSession::HttpSession(tcp::socket socket, WebContext& context, std::shared_ptr<void> slot)
+    : slot_(std::move(slot)), stream_(std::move(socket)), context_(context) {}
 
 void HttpSession::run() {
     asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->read(); });
@@ -222,15 +223,17 @@ void HttpSession::upgrade(http::request<http::string_body> request) {
         return respond(std::move(r));
     }
     stream_.expires_never();  // the WebSocket keeps its own timeouts
-    auto viewer = std::make_shared<ViewerSession>(std::move(stream_), simulation, steer);
+    auto viewer = std::make_shared<ViewerSession>(std::move(stream_), simulation, steer, std::move(slot_));
     context_.add(viewer);
     viewer->run(std::move(request));
 }
 
 // --- WebSocket -----------------------------------------------------------------------------------
 
-ViewerSession::ViewerSession(beast::tcp_stream stream, std::shared_ptr<Simulation> simulation, bool may_steer)
-    : ws_(std::move(stream)), simulation_(std::move(simulation)), may_steer_(may_steer) {}
+ViewerSession::ViewerSession(beast::tcp_stream stream, std::shared_ptr<Simulation> simulation, bool may_steer,
+                             std::shared_ptr<void> slot)
+    : slot_(std::move(slot)),
+      ws_(std::move(stream)), simulation_(std::move(simulation)), may_steer_(may_steer) {}
 
 void ViewerSession::run(http::request<http::string_body> request) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));

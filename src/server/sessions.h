@@ -44,7 +44,7 @@ constexpr size_t kMaxQueuedTexts = 1024;         // to one viewer; beyond it the
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
 public:
-    HttpSession(tcp::socket socket, WebContext& context);
+    HttpSession(tcp::socket socket, WebContext& context, std::shared_ptr<void> slot);
     void run();
 
 private:
@@ -54,6 +54,7 @@ private:
     http::response<http::string_body> answer(const http::request<http::string_body>& request);
     void respond(http::response<http::string_body> response);
 
+    std::shared_ptr<void> slot_;  // under the HTTP port's connection limit; passed on to a viewer
     beast::tcp_stream stream_;
     beast::flat_buffer buffer_;
     std::optional<http::request_parser<http::string_body>> parser_;
@@ -62,7 +63,7 @@ private:
 
 class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerSession> {
 public:
-    ViewerSession(beast::tcp_stream stream, std::shared_ptr<Simulation> simulation, bool may_steer);
+    ViewerSession(beast::tcp_stream stream, std::shared_ptr<Simulation> simulation, bool may_steer, std::shared_ptr<void> slot);
     void run(http::request<http::string_body> request);
     void send_text(Text text) override;
     void send_frame(Bytes frame, bool requested) override;
@@ -77,6 +78,7 @@ private:
     void write();
     void end();
 
+    std::shared_ptr<void> slot_;
     websocket::stream<beast::tcp_stream> ws_;
     beast::flat_buffer buffer_;
     std::shared_ptr<Simulation> simulation_;

@@ -26,8 +26,9 @@ bool moves_camera(const net::Message& m) {
 }
 }  // namespace
 
-Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& settings)
-    : socket_(std::move(socket)),
+Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& settings, std::shared_ptr<void> slot)
+    : slot_(std::move(slot)),
+      socket_(std::move(socket)),
       strand_(asio::make_strand(socket_.get_executor())),
       registry_(registry),
       settings_(settings),

@@ -33,7 +33,8 @@ using tcp = asio::ip::tcp;
 
 class Simulation : public std::enable_shared_from_this<Simulation> {
 public:
-    Simulation(tcp::socket socket, Registry& registry, const Settings& settings);
+    // `slot` is this connection's place under the server's connection limit, held for its life.
+    Simulation(tcp::socket socket, Registry& registry, const Settings& settings, std::shared_ptr<void> slot = nullptr);
     void start();
     // Server shutdown: tell the simulation (CloseConnection), then close.
     void stop();
@@ -68,6 +69,7 @@ private:
     void update_summary();
     void log(const std::string& line);
 
+    std::shared_ptr<void> slot_;
     tcp::socket socket_;
     asio::strand<asio::any_io_executor> strand_;
     Registry& registry_;

@@ -9,7 +9,9 @@ add_executable(iris_server_tests test_server.cpp test_malformed.cpp)
 target_include_directories(iris_server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(iris_server_tests PRIVATE iris_server GTest::gtest_main)
 add_test(NAME server COMMAND iris_server_tests)
-set_tests_properties(server PROPERTIES LABELS "cpu" TIMEOUT 180)
+# Under AddressSanitizer freed memory waits in a quarantine that would count as growth in the
+# stalled-client test; a small one keeps that test meaningful there (ignored by other builds).
+set_tests_properties(server PROPERTIES LABELS "cpu" TIMEOUT 180 ENVIRONMENT "ASAN_OPTIONS=quarantine_size_mb=4")
 
 add_executable(iris-test-sim test_sim_main.cpp)
 target_include_directories(iris-test-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

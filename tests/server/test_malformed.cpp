@@ -248,3 +248,29 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
     EXPECT_LT(took, 60s);
     EXPECT_TRUE(listed("heavy"));
 }
+
+TEST_F(Malformed, ConnectionsBeyondTheLimitAreClosed) {
+    server::Settings s = test_settings();
+    s.max_clients = 3;
+    s.max_simulations = 2;
+    start(s);
+    std::vector<Peer> held;
+    for (int i = 0; i < 3; ++i) held.push_back(Peer::connect_to(server->http_port()));
+    Peer over = Peer::connect_to(server->http_port());
+    EXPECT_TRUE(over.closed_by_peer(2000ms));
+    std::vector<Peer> sims;
+    for (int i = 0; i < 2; ++i) sims.push_back(Peer::connect_to(server->sim_port()));
+    Peer sim_over = Peer::connect_to(server->sim_port());
+    EXPECT_TRUE(sim_over.closed_by_peer(2000ms));
+    held.clear();  // slots come back as connections close
+    sims.clear();
+    EXPECT_TRUE(eventually([&] {
+        int status = 0;
+        try {
+            server::http_get("127.0.0.1", server->http_port(), "/api/simulations", &status);
+        } catch (const iris::Error&) {
+        }
+        return status == 200;
+    }));
+    expect_serving(*this, "after-limits");
+}

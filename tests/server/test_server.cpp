@@ -5,6 +5,11 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
 
+#include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
+
 #include "net/framing.h"
 #include "server_fixture.h"
 #include "test_simulation.h"
@@ -187,4 +192,66 @@ TEST_F(Server, SimLinkReconnectsToARestartedServer) {
     EXPECT_GE(sim.link().connections(), 2u);
     auto v = viewer("survivor");
     EXPECT_TRUE(v->receive_frame(5s).has_value());
+}
+
+TEST_F(Server, ServesTheWebClientFromItsFolderOnly) {
+    std::filesystem::path web = std::filesystem::temp_directory_path() / ("iris-web-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(web / "sub");
+    std::ofstream(web / "index.html") << "<!doctype html><title>iris</title>";
+    std::ofstream(web / "app.js") << "console.log('iris');";
+    std::filesystem::create_symlink("/etc/hostname", web / "leak");
+    server::Settings s = test_settings();
+    s.web_dir = web.string();
+    start(s);
+    int status = 0;
+    EXPECT_NE(server::http_get("127.0.0.1", server->http_port(), "/", &status).find("<title>iris</title>"), std::string::npos);
+    EXPECT_EQ(status, 200);
+    EXPECT_EQ(server::http_get("127.0.0.1", server->http_port(), "/app.js?v=2", &status), "console.log('iris');");
+    EXPECT_EQ(status, 200);
+    server::http_get("127.0.0.1", server->http_port(), "/leak", &status);
+    EXPECT_EQ(status, 404);  // a link out of the folder
+    server::http_get("127.0.0.1", server->http_port(), "/sub/", &status);
+    EXPECT_EQ(status, 404);
+    server::http_get("127.0.0.1", server->http_port(), "/sub/../../etc/hostname", &status);
+    EXPECT_EQ(status, 404);
+    std::filesystem::remove_all(web);
+}
+
+TEST_F(Server, FixedQualityKeepsFullResolutionWhileTheCameraMoves) {
+    TestSimulation sim(server->sim_port(), "fixed");
+    ASSERT_TRUE(eventually([&] { return listed("fixed"); }));
+    auto v = viewer("fixed");
+    v->send({{"type", "Quality"}, {"value", {{"quality", 70}, {"adaptive", false}}}});
+    ASSERT_TRUE(v->receive_type("Ack", 5s));
+    v->send({{"type", "CameraPosition"}, {"value", {0, 1, 2}}});
+    auto ack = v->receive_type("Ack", 5s);
+    ASSERT_TRUE(ack);
+    uint64_t seq = (*ack)["seq"];
+    int checked = 0;
+    for (int i = 0; i < 100 && checked < 5; ++i) {
+        auto f = v->receive_frame(2s);
+        ASSERT_TRUE(f);
+        if (f->header.applied < seq) continue;
+        EXPECT_EQ(f->header.scale, 1);
+        EXPECT_EQ(f->header.quality, 70);
+        ++checked;
+    }
+    EXPECT_EQ(checked, 5);
+}
+
+TEST_F(Server, VanishingClientsLeaveTheOthersServed) {
+    TestSimulation sim(server->sim_port(), "busy", 320, 240, 60);
+    ASSERT_TRUE(eventually([&] { return listed("busy"); }));
+    auto steady = viewer("busy");
+    for (int round = 0; round < 20; ++round) {
+        auto gone = viewer("busy", round % 2 ? "" : "secret");
+        gone->receive(std::chrono::milliseconds(round % 5));  // somewhere in the middle of a frame, or not
+    }  // each one's socket closes without a WebSocket goodbye
+    int frames = 0;
+    auto until = std::chrono::steady_clock::now() + 500ms;
+    while (std::chrono::steady_clock::now() < until)
+        if (auto in = steady->receive(100ms); in && !in->text) ++frames;
+    EXPECT_GT(frames, 5);
+    EXPECT_TRUE(eventually([&] { return list()[0]["viewers"] == 1; }));
+    EXPECT_LT(sim.link().frames_dropped(), 10u);  // the simulation never waited on any of them
 }

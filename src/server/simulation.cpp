@@ -33,6 +33,7 @@ Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& s
       registry_(registry),
       settings_(settings),
       preview_timer_(strand_),
+      introduction_timer_(strand_),
       quality_(settings.quality) {
     boost::system::error_code ec;
     auto remote = socket_.remote_endpoint(ec);
@@ -42,6 +43,11 @@ Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& s
 
 void Simulation::start() {
     asio::post(strand_, [self = shared_from_this()] { self->read(); });
+    introduction_timer_.expires_after(kIntroductionTimeout);
+    introduction_timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+        if (ec || self->finished_ || !self->name_.empty()) return;
+        self->finish("no VisName within " + std::to_string(kIntroductionTimeout.count()) + " s; closed");
+    });
 }
 
 void Simulation::log(const std::string& line) {
@@ -262,6 +268,7 @@ void Simulation::finish(const std::string& why) {
     latest_frame_.reset();
     outgoing_.clear();
     preview_timer_.cancel();
+    introduction_timer_.cancel();
     boost::system::error_code ec;
     socket_.shutdown(tcp::socket::shutdown_both, ec);
     socket_.close(ec);

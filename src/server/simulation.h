@@ -50,6 +50,7 @@ public:
 
     static constexpr size_t kMaxQueuedBytes = 16u << 20;  // to the simulation, before refusing steering
     static constexpr size_t kMaxSources = 256;
+    static constexpr std::chrono::seconds kIntroductionTimeout{10};
 
 private:
     void read();
@@ -75,6 +76,7 @@ private:
     Registry& registry_;
     const Settings& settings_;
     asio::steady_timer preview_timer_;
+    asio::steady_timer introduction_timer_;  // a connection that never names itself is let go
 
     std::array<uint8_t, 1 << 18> read_buffer_;
     net::FrameDecoder decoder_;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -233,9 +234,11 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
     size_t before = resident_bytes();
     size_t peak = before;
     auto start = std::chrono::steady_clock::now();
+    size_t half = 0;
     for (int i = 0; i < 120; ++i) {
         ASSERT_TRUE(sim.send_bytes(frame));  // blocks only if the server stopped reading the simulation
         peak = std::max(peak, resident_bytes());
+        if (i == 59) half = peak;
         std::this_thread::sleep_for(2ms);
     }
     auto took = std::chrono::steady_clock::now() - start;
@@ -243,7 +246,14 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
     done = true;
     good_reader.join();
     // 120 frames are 360 MB; the stalled client may hold a frame or two of them, never the stream.
-    EXPECT_LT(peak - before, size_t(120) << 20) << "resident memory grew by " << (peak - before) / 1e6 << " MB";
+    std::printf("resident memory grew by %.1f MB over the first 60 frames of %.1f MB past a stalled client, %.1f MB over the next 60\n",
+                (half - before) / 1e6, frame.size() / 1e6, (peak - half) / 1e6);
+#ifndef __SANITIZE_THREAD__  // ThreadSanitizer's shadow memory grows with every byte touched
+    // A few frames in flight (decoder, latest, each client's slot and write) and allocator slack,
+    // then flat: the stream itself (950 MB) is never held.
+    EXPECT_LT(peak - before, 20 * frame.size());
+    EXPECT_LT(peak - half, 5 * frame.size());
+#endif
     EXPECT_GT(good_frames.load(), 10);
     EXPECT_LT(took, 60s);
     EXPECT_TRUE(listed("heavy"));

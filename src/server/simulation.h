@@ -50,7 +50,6 @@ public:
 
     static constexpr size_t kMaxQueuedBytes = 16u << 20;  // to the simulation, before refusing steering
     static constexpr size_t kMaxSources = 256;
-    static constexpr std::chrono::seconds kIntroductionTimeout{10};
 
 private:
     void read();

@@ -284,3 +284,15 @@ TEST_F(Malformed, ConnectionsBeyondTheLimitAreClosed) {
     }));
     expect_serving(*this, "after-limits");
 }
+
+TEST_F(Malformed, SilentSimulationConnectionIsLetGo) {
+    server::Settings s = test_settings();
+    s.introduction_timeout_ms = 300;
+    start(s);
+    Peer silent = Peer::connect_to(server->sim_port());
+    Peer named = Peer::connect_to(server->sim_port());
+    named.send(net::make_text(MessageId::VisName, "prompt"));
+    EXPECT_TRUE(silent.closed_by_peer(3000ms));
+    EXPECT_FALSE(named.closed_by_peer(500ms));
+    EXPECT_TRUE(listed("prompt"));
+}

@@ -26,12 +26,14 @@ bool moves_camera(const net::Message& m) {
 }
 }  // namespace
 
-Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& settings)
-    : socket_(std::move(socket)),
+Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& settings, std::shared_ptr<void> slot)
+    : slot_(std::move(slot)),
+      socket_(std::move(socket)),
       strand_(asio::make_strand(socket_.get_executor())),
       registry_(registry),
       settings_(settings),
       preview_timer_(strand_),
+      introduction_timer_(strand_),
       quality_(settings.quality) {
     boost::system::error_code ec;
     auto remote = socket_.remote_endpoint(ec);
@@ -41,6 +43,11 @@ Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& s
 
 void Simulation::start() {
     asio::post(strand_, [self = shared_from_this()] { self->read(); });
+    introduction_timer_.expires_after(std::chrono::milliseconds(settings_.introduction_timeout_ms));
+    introduction_timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+        if (ec || self->finished_ || !self->name_.empty()) return;
+        self->finish("no VisName within " + std::to_string(self->settings_.introduction_timeout_ms) + " ms; closed");
+    });
 }
 
 void Simulation::log(const std::string& line) {
@@ -216,6 +223,9 @@ void Simulation::on_frame(const net::Message& m) {
 
 void Simulation::queue(const net::Message& m) {
     if (finished_) return;
+    // Steering stops at kMaxQueuedBytes; only error replies and settings go past it. A peer that
+    // sends without ever reading would grow this queue through them: it is let go instead.
+    if (outgoing_bytes_ > 2 * kMaxQueuedBytes) return finish("the simulation does not read what the server sends; closed");
     auto bytes = std::make_shared<std::vector<uint8_t>>(net::encode_frame(m));
     outgoing_bytes_ += bytes->size();
     outgoing_.push_back(std::move(bytes));
@@ -226,9 +236,12 @@ void Simulation::queue(const net::Message& m) {
 void Simulation::write() {
     if (writing_ || outgoing_.empty() || finished_) return;
     writing_ = true;
-    asio::async_write(socket_, asio::buffer(*outgoing_.front()),
-                      asio::bind_executor(strand_, [self = shared_from_this()](boost::system::error_code ec, size_t) {
+    // The handler holds the buffer: finish() may clear the queue while the write is under way.
+    std::shared_ptr<std::vector<uint8_t>> bytes = outgoing_.front();
+    asio::async_write(socket_, asio::buffer(*bytes),
+                      asio::bind_executor(strand_, [self = shared_from_this(), bytes](boost::system::error_code ec, size_t) {
                           self->writing_ = false;
+                          if (self->finished_) return;
                           if (ec) return self->finish("the connection was lost (" + ec.message() + ")");
                           self->outgoing_bytes_ -= self->outgoing_.front()->size();
                           self->outgoing_.pop_front();
@@ -255,6 +268,7 @@ void Simulation::finish(const std::string& why) {
     latest_frame_.reset();
     outgoing_.clear();
     preview_timer_.cancel();
+    introduction_timer_.cancel();
     boost::system::error_code ec;
     socket_.shutdown(tcp::socket::shutdown_both, ec);
     socket_.close(ec);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -160,7 +161,11 @@ TEST_F(Malformed, FromTheClientSide) {
         EXPECT_NE(m.id, MessageId::VisName);
     }
     // Over the text limit: WebSocket closes that one session (1009); the server goes on.
-    v->send_raw("{\"type\": \"SceneUpdate\", \"value\": {\"x\": \"" + std::string(2u << 20, 'a') + "\"}}");
+    try {
+        v->send_raw("{\"type\": \"SceneUpdate\", \"value\": {\"x\": \"" + std::string(2u << 20, 'a') + "\"}}");
+    } catch (const iris::Error&) {
+        // The server may close before the client has written it all (broken pipe): that is the point.
+    }
     EXPECT_TRUE(eventually([&] { v->receive(10ms); return v->closed(); }));
     expect_serving(*this, "after-client-faults");
 }
@@ -229,9 +234,11 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
     size_t before = resident_bytes();
     size_t peak = before;
     auto start = std::chrono::steady_clock::now();
+    size_t half = 0;
     for (int i = 0; i < 120; ++i) {
         ASSERT_TRUE(sim.send_bytes(frame));  // blocks only if the server stopped reading the simulation
         peak = std::max(peak, resident_bytes());
+        if (i == 59) half = peak;
         std::this_thread::sleep_for(2ms);
     }
     auto took = std::chrono::steady_clock::now() - start;
@@ -239,8 +246,53 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
     done = true;
     good_reader.join();
     // 120 frames are 360 MB; the stalled client may hold a frame or two of them, never the stream.
-    EXPECT_LT(peak - before, size_t(120) << 20) << "resident memory grew by " << (peak - before) / 1e6 << " MB";
+    std::printf("resident memory grew by %.1f MB over the first 60 frames of %.1f MB past a stalled client, %.1f MB over the next 60\n",
+                (half - before) / 1e6, frame.size() / 1e6, (peak - half) / 1e6);
+#ifndef __SANITIZE_THREAD__  // ThreadSanitizer's shadow memory grows with every byte touched
+    // A few frames in flight (decoder, latest, each client's slot and write) and allocator slack,
+    // then flat: the stream itself (950 MB) is never held.
+    EXPECT_LT(peak - before, 20 * frame.size());
+    EXPECT_LT(peak - half, 5 * frame.size());
+#endif
     EXPECT_GT(good_frames.load(), 10);
     EXPECT_LT(took, 60s);
     EXPECT_TRUE(listed("heavy"));
+}
+
+TEST_F(Malformed, ConnectionsBeyondTheLimitAreClosed) {
+    server::Settings s = test_settings();
+    s.max_clients = 3;
+    s.max_simulations = 2;
+    start(s);
+    std::vector<Peer> held;
+    for (int i = 0; i < 3; ++i) held.push_back(Peer::connect_to(server->http_port()));
+    Peer over = Peer::connect_to(server->http_port());
+    EXPECT_TRUE(over.closed_by_peer(2000ms));
+    std::vector<Peer> sims;
+    for (int i = 0; i < 2; ++i) sims.push_back(Peer::connect_to(server->sim_port()));
+    Peer sim_over = Peer::connect_to(server->sim_port());
+    EXPECT_TRUE(sim_over.closed_by_peer(2000ms));
+    held.clear();  // slots come back as connections close
+    sims.clear();
+    EXPECT_TRUE(eventually([&] {
+        int status = 0;
+        try {
+            server::http_get("127.0.0.1", server->http_port(), "/api/simulations", &status);
+        } catch (const iris::Error&) {
+        }
+        return status == 200;
+    }));
+    expect_serving(*this, "after-limits");
+}
+
+TEST_F(Malformed, SilentSimulationConnectionIsLetGo) {
+    server::Settings s = test_settings();
+    s.introduction_timeout_ms = 300;
+    start(s);
+    Peer silent = Peer::connect_to(server->sim_port());
+    Peer named = Peer::connect_to(server->sim_port());
+    named.send(net::make_text(MessageId::VisName, "prompt"));
+    EXPECT_TRUE(silent.closed_by_peer(3000ms));
+    EXPECT_FALSE(named.closed_by_peer(500ms));
+    EXPECT_TRUE(listed("prompt"));
 }

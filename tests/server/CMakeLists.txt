@@ -13,9 +13,8 @@ add_test(NAME server COMMAND iris_server_tests)
 # stalled-client test; a small one keeps that test meaningful there (ignored by other builds).
 set_tests_properties(server PROPERTIES LABELS "cpu" TIMEOUT 180 ENVIRONMENT "ASAN_OPTIONS=quarantine_size_mb=4")
 
-add_executable(iris-test-sim test_sim_main.cpp)
-target_include_directories(iris-test-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(iris-test-sim PRIVATE iris_net)
+# The tools from outside, against the real simulation (one rank, the visualization plugin).
 add_test(NAME server_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
-         $<TARGET_FILE:iris-server> $<TARGET_FILE:iris-client> $<TARGET_FILE:iris-test-sim>)
-set_tests_properties(server_cli PROPERTIES LABELS "cpu" TIMEOUT 120)
+         $<TARGET_FILE:iris-server> $<TARGET_FILE:iris-client> $<TARGET_FILE:iris-sim>)
+set_tests_properties(server_cli PROPERTIES LABELS "cpu" TIMEOUT 120
+  ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader")

@@ -1,8 +1,9 @@
 #!/bin/bash
 # iris-server and iris-client from outside: ports printed, list, send, save, record, latency,
-# bad flags, and a clean stop on SIGTERM. Usage: cli_test.sh SERVER CLIENT TEST_SIM
+# bad flags, and a clean stop on SIGTERM, with iris-sim (one rank, LWFA, a frame every step) as the
+# simulation. Usage: cli_test.sh SERVER CLIENT IRIS_SIM
 set -euo pipefail
-server=$1 client=$2 testsim=$3
+server=$1 client=$2 sim=$3
 work=$(mktemp -d)
 server_pid="" sim_pid=""
 cleanup() {
@@ -13,8 +14,8 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
-"$server" --help | grep -q -- "--sim-port" || fail "server --help"
-"$client" --help | grep -q "latency" || fail "client --help"
+"$server" --help > "$work/help" && grep -q -- "--sim-port" "$work/help" || fail "server --help"
+"$client" --help > "$work/help" && grep -q "latency" "$work/help" || fail "client --help"
 if "$server" --bogus 2> "$work/err"; then fail "server accepted --bogus"; fi
 [ "$(wc -l < "$work/err")" = 1 ] || fail "server bad flag: not one line"
 if "$client" --server http://127.0.0.1:1 2> "$work/err"; then fail "client without command"; fi
@@ -29,9 +30,10 @@ grep -q '^token clitoken$' "$work/out" || fail "token line"
 [ -n "$sim_port" ] && [ -n "$http_port" ] || fail "ports not printed"
 url=http://127.0.0.1:$http_port
 
-"$testsim" "$sim_port" clisim 96 64 40 &
+"$sim" --scenario lwfa -g 8 64 8 -s 1000000 --quiet --output "$work" --insitu.period 1 \
+  --insitu.serverport "$sim_port" --insitu.name clisim --insitu.imagewidth 96 --insitu.imageheight 64 &
 sim_pid=$!
-for _ in $(seq 100); do "$client" --server "$url" list | grep -q '^clisim ' && break; sleep 0.05; done
+for _ in $(seq 300); do "$client" --server "$url" list | grep -q '^clisim ' && break; sleep 0.1; done
 "$client" --server "$url" list | grep -q '^clisim 96x64 step [0-9]* running' || fail "list"
 
 "$client" --server "$url" --token clitoken --sim clisim send CameraPosition 1 2 3 | grep -q '^ack [0-9]' || fail "send CameraPosition"

@@ -14,7 +14,7 @@ build)
   cmake -S . -B .gpu/build -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 > /dev/null
   cmake --build .gpu/build -j"$(nproc)"
   binaries=".gpu/build/apps/iris-render .gpu/build/apps/iris-bench .gpu/build/apps/iris-sim .gpu/build/apps/iris-server .gpu/build/apps/iris-client .gpu/build/tests/iris_tests
-            .gpu/build/tests/iris_mpi_tests $(ls .gpu/build/tests/sim/iris_sim_tests 2>/dev/null || true)"
+            .gpu/build/tests/iris_mpi_tests .gpu/build/tests/iris_sim_tests"
   bash ../shared/device/bundle-libs.sh .gpu $binaries
   [ -d .gpu/mpi ] || bash ../shared/device/pack-mpi-runtime.sh .gpu/mpi
   # Only what runs there travels: the binaries, ctest's files, the libraries; gzip shrinks the
@@ -62,23 +62,23 @@ run)
       http=$(awk '/^http-port/ {print $2}' "$logs/server.log")
       sim() {
         mpirun -np 2 .gpu/build/apps/iris-sim --scenario lwfa -d 1 2 1 -g 128 512 128 --backend cuda --progress 1000 \
-          --insitu.serverport "$port" --insitu.name "gpu$1x$2" --insitu.imagewidth "$1" --insitu.imageheight "$2" "${@:3}"
+          --insitu.serverport "$port" --insitu.imagewidth "$1" --insitu.imageheight "$2" "${@:3}"
       }
       for period in 0 1; do
         t0=$(date +%s.%N)
-        sim 1024 1024 -s 300 --insitu.period $period > "$logs/sim-period-$period.log" 2>&1 || true
+        sim 1024 1024 -s 300 --insitu.period $period --insitu.name "steps$period" > "$logs/sim-period-$period.log" 2>&1 || true
         t1=$(date +%s.%N)
-        echo "insitu.period $period: 300 steps in $(awk "BEGIN {print $t1 - $t0}") s; $(tail -1 "$logs/sim-period-$period.log")" |
+        echo "insitu.period $period: 300 steps in $(awk "BEGIN {print $t1 - $t0}") s; $(grep 'steps/s\|insitu:' "$logs/sim-period-$period.log" | tail -2 | tr '\n' ' ')" |
           tee -a "$logs/insitu.log"
       done
       for size in "512 512" "1024 1024" "1920 1080"; do
         set -- $size
-        sim "$1" "$2" -s 1000000 --insitu.period 1 > "$logs/sim-$1x$2.log" 2>&1 &
+        sim "$1" "$2" -s 1000000 --insitu.period 1 --insitu.name "latency$1x$2" > "$logs/sim-$1x$2.log" 2>&1 &
         simpid=$!
         client=".gpu/build/apps/iris-client --server http://127.0.0.1:$http --token gpu"
-        for _ in $(seq 100); do $client list 2> /dev/null | grep -q "^gpu$1x$2 " && break; sleep 0.2; done
-        $client --sim "gpu$1x$2" send SimPause > /dev/null
-        $client --sim "gpu$1x$2" latency --count 50 2>&1 | sed "s/^/$1x$2 paused: /" | tee -a "$logs/insitu.log"
+        for _ in $(seq 150); do $client list 2> /dev/null | grep -q "^latency$1x$2 .* running" && break; sleep 0.2; done
+        $client --sim "latency$1x$2" send SimPause > /dev/null || true
+        $client --sim "latency$1x$2" latency --count 50 2>&1 | sed "s/^/$1x$2 paused: /" | tee -a "$logs/insitu.log" || true
         kill $simpid; wait $simpid 2> /dev/null || true
       done
       kill $server ;;

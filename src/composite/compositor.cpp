@@ -30,9 +30,13 @@ const char* strategy_name(Strategy strategy) {
 }
 
 Strategy choose_strategy(int ranks, long long pixels) {
-    if (ranks <= 2) return Strategy::direct_send;
-    if ((ranks & (ranks - 1)) == 0) return Strategy::binary_swap;
-    return pixels >= 1 << 20 ? Strategy::radix_k : Strategy::direct_send;
+    // From iris-bench composite on the H100 machine's 16 cores (docs/PERFORMANCE.md, 69242f7):
+    // direct-send was fastest, or within 5 % of radix-k, at 2 to 16 ranks for every image size
+    // (one round, every byte sent once); binary-swap never won. Beyond what was measured, radix-k
+    // (k = 4) keeps the messages per rank bounded where direct-send's P - 1 would grow (Kendall et
+    // al.'s radix-k results); small images stay direct-send, their messages being few bytes.
+    if (ranks <= 16) return Strategy::direct_send;
+    return pixels >= 1 << 18 ? Strategy::radix_k : Strategy::direct_send;
 }
 
 namespace {

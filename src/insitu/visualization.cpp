@@ -156,6 +156,10 @@ public:
             publish();
             link_->send(net::make_sim_state(sim_state()));
             link_->close(std::chrono::milliseconds(1000));
+            if (frames_ > 0)
+                std::fprintf(stderr, "insitu: %llu frames, mean ms: render %.2f (slowest rank), composite %.2f, "
+                             "encode %.2f, frame %.2f\n", (unsigned long long)frames_, sum_.render_ms / frames_,
+                             sum_.composite_ms / frames_, sum_.encode_ms / frames_, sum_.total_ms / frames_);
             if (link_->frames_dropped())
                 std::fprintf(stderr, "insitu: %llu frames dropped (slow or absent server)\n",
                              (unsigned long long)link_->frames_dropped());
@@ -302,6 +306,11 @@ private:
         h.applied = link_->applied();
         h.request = state_.image_request;
         h.timings = {render_ms, composite_ms, encode_ms, ms_since(t0)};
+        ++frames_;
+        sum_.render_ms += h.timings.render_ms;
+        sum_.composite_ms += h.timings.composite_ms;
+        sum_.encode_ms += h.timings.encode_ms;
+        sum_.total_ms += h.timings.total_ms;
         h.bytes = encoded.size();
         h.dropped = link_->frames_dropped();
         link_->send_frame(net::make_image(h, encoded));
@@ -410,6 +419,8 @@ private:
     std::unique_ptr<net::SimLink> link_;
     uint64_t step_ = 0, data_step_ = 0, last_step_sent_ = ~uint64_t(0);
     bool data_fresh_ = false, view_changed_ = false, finished_ = false;
+    unsigned long long frames_ = 0;
+    net::FrameTimings sum_;  // over all frames, for the summary at the end
 
     std::mutex published_mutex_;
     std::string published_scene_;

@@ -34,7 +34,7 @@ add_executable(iris_sim_tests sim/sim_test_main.cpp sim/unit_test.cpp sim/valida
 target_include_directories(iris_sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sim)
 target_link_libraries(iris_sim_tests PRIVATE iris_sim GTest::gtest)
 set(iris_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
-foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*" "langmuir|Langmuir.*" "vacuum|VacuumLight.*" "weibel|Weibel.*"
+foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*" "langmuir|Langmuir.*" "vacuum|VacuumLight.*:UpperHybrid.*" "weibel|Weibel.*"
         "khi|KelvinHelmholtz.*" "thermal|Thermal.*")
   string(REPLACE "|" ";" parts "${group}")
   list(GET parts 0 name)
@@ -42,13 +42,10 @@ foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*" "langmuir|Langmuir.*" "vac
   add_test(NAME sim_${name} COMMAND iris_sim_tests --gtest_filter=${filter})
   set_tests_properties(sim_${name} PROPERTIES LABELS "cpu;sim" ENVIRONMENT "IRIS_TEST_BACKEND=cpu;OMP_NUM_THREADS=2;${iris_mpi_env}")
 endforeach()
-# Open: the measured Weibel and ESKHI growth rates are 0.70 and ~0.5 of the analytic ones
-# (docs/SIMULATION.md, "Open points"); the tests stay, visibly disabled, until that is resolved.
-set_tests_properties(sim_weibel sim_khi PROPERTIES DISABLED TRUE)
 add_test(NAME sim_mpi_8 COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 8 $<TARGET_FILE:iris_sim_tests>
          --gtest_filter=GaussLaw.*:Decomposition.*)
 set_tests_properties(sim_mpi_8 PROPERTIES LABELS "cpu;mpi;sim" ENVIRONMENT "IRIS_TEST_BACKEND=cpu;OMP_NUM_THREADS=1;${iris_mpi_env}")
-add_test(NAME sim_gpu COMMAND iris_sim_tests --gtest_filter=-GaussLaw.*:Decomposition.*:Weibel.*:KelvinHelmholtz.*)
+add_test(NAME sim_gpu COMMAND iris_sim_tests --gtest_filter=-GaussLaw.*:Decomposition.*)
 set_tests_properties(sim_gpu PROPERTIES LABELS "gpu;sim" SKIP_RETURN_CODE 77
   ENVIRONMENT "IRIS_TEST_BACKEND=cuda;IRIS_SIM_TEST_LARGE=1;${iris_mpi_env}")
 add_test(NAME sim_gpu_mpi_8 COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 8 $<TARGET_FILE:iris_sim_tests>

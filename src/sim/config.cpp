@@ -44,12 +44,13 @@ void apply_scenario_defaults(const std::string& scenario, SimConfig& c) {
     } else if (scenario == "khi") {
         // Two shear layers: plasma in the middle half (in x) streams along +y, the rest along -y;
         // ions stream with their electrons so that every layer is neutral and carries no current.
-        c.cells = {64, 64, 4};
+        // β0 = 0.5 keeps the surface mode (decay length β0 c / 0.6 ω_p) 8 cells wide.
+        c.cells = {64, 128, 4};
         c.cell[0] = c.cell[1] = c.cell[2] = 0.1 * skin;
         // A little temperature: with cold pairs sharing positions and velocities, the fields
         // stay at round-off (1e-20 J) and the instability has no seed.
         c.temperature = 0.1;
-        c.drift = 0.2;
+        c.drift = 0.5;
         c.ppc = 25;
         c.mobile_ions = true;
         c.steps = 2000;

@@ -43,10 +43,17 @@ double frequency_from_crossings(const std::vector<double>& v, double dt) {
     return kPi / half_period;
 }
 
-double langmuir_frequency(SimConfig c, int periods, double* expected_warm) {
+double langmuir_frequency(SimConfig c, int periods, double* expected_warm, double bz = 0) {
     finish_config(c, 1);
     Simulation sim(c, MPI_COMM_SELF);
     const double wp = internal_plasma_frequency(sim);
+    if (bz != 0) {
+        // A uniform B_z (internal units: the electron cyclotron frequency) stays uniform in a periodic box.
+        std::vector<float> b(sim.fields().b.size(), 0.0f);
+        const int64_t v = sim.fields().layout.volume();
+        for (int64_t n = 0; n < v; ++n) b[size_t(2 * v + n)] = float(bz * wp);
+        sim.fields().b.upload(b.data(), b.size());
+    }
     const double dt = c.dt / sim.units().time;
     int steps = int(periods * 2 * kPi / wp / dt);
     std::vector<double> series;
@@ -89,6 +96,22 @@ TEST(Langmuir, WarmPlasmaFollowsBohmGross) {
     EXPECT_GT(expected, 1.1);
     EXPECT_NEAR(ratio / expected, 1.0, 0.05);
     EXPECT_NEAR((ratio - 1) / (expected - 1), 1.0, 0.25);  // the correction itself
+}
+
+TEST(UpperHybrid, MagnetisedPlasmaFollowsTheExtraordinaryMode) {
+    // The seeded wave across a uniform B_z with ω_c = ω_p: a cold magnetised plasma's X mode,
+    // K²/w² = 1 - (w² - 1) / (w² (w² - 2)) for w = ω/ω_p, K = kc/ω_p, whose lower root is
+    // W = w² = ((3 + K²) - sqrt((3 + K²)² - 4 (1 + 2K²))) / 2. It checks the magnetic force inside
+    // the self-consistent loop (gather of B, pusher, transverse currents, solver).
+    SimConfig c = scenario_config("langmuir", {64, 4, 4});
+    double warm = 0;
+    double ratio = langmuir_frequency(c, 5, &warm, 1.0);
+    const double K = 2 * kPi / c.cells.x / 0.05;  // langmuir cells are 0.05 c/ω_p
+    const double b = 3 + K * K;
+    const double expected = std::sqrt(0.5 * (b - std::sqrt(b * b - 4 * (1 + 2 * K * K))));
+    std::printf("X mode (omega_c = omega_p, kc/omega_p = %.3f): omega / omega_p = %.5f, theory %.5f\n", K, ratio, expected);
+    EXPECT_NEAR(ratio / expected, 1.0, 0.02);
+    EXPECT_GT(std::fabs(ratio - 1.0), 0.2);  // far from the unmagnetised frequency
 }
 
 TEST(VacuumLight, PulseMovesAtTheYeeGroupVelocity) {
@@ -166,11 +189,20 @@ Series run_series(Simulation& sim, int steps) {
 }
 
 TEST(Weibel, MagneticEnergyGrowsAtTheFilamentationRate) {
-    SimConfig c = scenario_config("weibel", large() ? Int3{128, 4, 128} : Int3{48, 4, 48});
-    c.ppc = large() ? 32 : 8;
+    // Cold-fluid filamentation of two symmetric beams ±β0 (total density n):
+    // Γ⁴ + Γ²(k²c² + ω_p²/γ0³) = ω_p² β0² k²c² / γ0, tending to β0 ω_p / √γ0 at large k, so the
+    // magnetic energy grows at 2 β0 ω_p / √γ0. The beams must stay cold: at 0.1 c/ω_p cells the
+    // finite-grid instability heats them to k·v_th ≈ Γ/3 and the measured rate falls to 0.7 of
+    // theory; at 0.05 c/ω_p with one binomial pass it is 0.87 (the resolved k reach Γ = 0.95 max).
+    const double skin = kSpeedOfLight / plasma_frequency(1e25);
+    SimConfig c = scenario_config("weibel", large() ? Int3{256, 4, 256} : Int3{128, 4, 4});
+    for (double& d : c.cell) d = 0.05 * skin;
+    c.temperature = 0.01;
+    c.smoothing = 1;
+    c.ppc = 32;
     finish_config(c, 1);
     Simulation sim(c, MPI_COMM_SELF);
-    Series s = run_series(sim, 330);
+    Series s = run_series(sim, 650);
     const double gamma0 = 1 / std::sqrt(1 - c.drift * c.drift);
     const double expected = c.drift / std::sqrt(gamma0);  // field growth rate in ω_p; energy grows at twice it
     const double measured = test::field_growth_rate(s.t, s.magnetic, 1e-3, 1e-1);
@@ -180,16 +212,20 @@ TEST(Weibel, MagneticEnergyGrowsAtTheFilamentationRate) {
 }
 
 TEST(KelvinHelmholtz, ShearLayerGrowsAtTheESKHIRate) {
-    SimConfig c = scenario_config("khi", large() ? Int3{128, 128, 4} : Int3{64, 64, 4});
-    c.ppc = large() ? 25 : 4;
+    // Electron-scale KHI of a step shear ±β0 (cold electrons, ions streaming with them):
+    // Γ_max = ω_pe / (√8 γ0) at k v0 ≈ 0.6 ω_p. Its surface mode decays over 1/k = β0 c / (0.6 ω_p)
+    // from the interface: at β0 = 0.2 that is 3 cells of 0.1 c/ω_p, too few (the measured rate
+    // halves); at the default β0 = 0.5 it is 8 cells.
+    SimConfig c = scenario_config("khi", large() ? Int3{128, 256, 4} : Int3{48, 96, 4});
+    c.ppc = large() ? 16 : 4;
     finish_config(c, 1);
     Simulation sim(c, MPI_COMM_SELF);
-    Series s = run_series(sim, large() ? 900 : 900);
+    Series s = run_series(sim, 400);
     const double gamma0 = 1 / std::sqrt(1 - c.drift * c.drift);
     const double expected = 1 / (std::sqrt(8.0) * gamma0);
     const double measured = test::field_growth_rate(s.t, s.magnetic, 1e-3, 1e-1);
-    std::printf("KHI: field growth rate %.4f omega_p, theory %.4f (B energy %.3g -> %.3g J)\n", measured, expected,
-                s.magnetic.front(), *std::max_element(s.magnetic.begin(), s.magnetic.end()));
+    std::printf("KHI (beta0 %.2f): field growth rate %.4f omega_p, theory %.4f (B energy %.3g -> %.3g J)\n", c.drift,
+                measured, expected, s.magnetic.front(), *std::max_element(s.magnetic.begin(), s.magnetic.end()));
     EXPECT_NEAR(measured / expected, 1.0, 0.2);
 }
 

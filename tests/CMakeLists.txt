@@ -30,11 +30,13 @@ add_subdirectory(cli)
 # The simulation (issue 4): unit and physics validation on one rank; charge conservation and the
 # decomposition comparison under real mpirun with 8 ranks. The gpu-labelled runs repeat them on
 # the CUDA backend with larger sizes (IRIS_SIM_TEST_LARGE).
-add_executable(iris_sim_tests sim/sim_test_main.cpp sim/unit_test.cpp sim/validation_test.cpp sim/mpi_test.cpp)
+add_executable(iris_sim_tests sim/sim_test_main.cpp sim/unit_test.cpp sim/validation_test.cpp sim/mpi_test.cpp
+  sim/plugin_host_test.cpp)
 target_include_directories(iris_sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sim)
 target_link_libraries(iris_sim_tests PRIVATE iris_sim GTest::gtest)
-set(iris_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
-foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*" "langmuir|Langmuir.*" "vacuum|VacuumLight.*:UpperHybrid.*" "weibel|Weibel.*"
+# Oversubscribed ranks yield instead of spinning in MPI waits (8 ranks on CI's 2 cores).
+set(iris_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1")
+foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*:PluginHost.*" "langmuir|Langmuir.*" "vacuum|VacuumLight.*:UpperHybrid.*" "weibel|Weibel.*"
         "khi|KelvinHelmholtz.*" "thermal|Thermal.*")
   string(REPLACE "|" ";" parts "${group}")
   list(GET parts 0 name)
@@ -52,3 +54,5 @@ add_test(NAME sim_gpu_mpi_8 COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 8 
          --gtest_filter=GaussLaw.*:Decomposition.*)
 set_tests_properties(sim_gpu_mpi_8 PROPERTIES LABELS "gpu;mpi;sim" SKIP_RETURN_CODE 77
   ENVIRONMENT "IRIS_TEST_BACKEND=cuda;OMP_NUM_THREADS=1;${iris_mpi_env}")
+add_test(NAME sim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim/iris_sim_cli.sh $<TARGET_FILE:iris-sim> ${MPIEXEC_EXECUTABLE})
+set_tests_properties(sim_cli PROPERTIES LABELS "cpu;sim" ENVIRONMENT "OMP_NUM_THREADS=1;${iris_mpi_env}")

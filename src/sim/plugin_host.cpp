@@ -41,17 +41,19 @@ void hold_while_asked(std::vector<Plugin*>& loaded, uint64_t step) {
     }
 }
 
-// Set once the command line is accepted: from then on an error may be one rank's alone.
-bool g_configured = false;
+}  // namespace
 
-int run(int argc, char** argv, const std::vector<PluginFactory>& factories, int rank, int size) {
+int run_simulation(const std::vector<std::string>& args, const std::vector<PluginFactory>& factories, MPI_Comm comm,
+                   bool* configured) {
+    int rank = 0, size = 1;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
     std::vector<std::unique_ptr<Plugin>> plugins;
     OptionRegistry options;
     for (const auto& make : factories) {
         plugins.push_back(make());
         plugins.back()->register_options(options);
     }
-    std::vector<std::string> args(argv + 1, argv + argc);
     SimConfig config = parse_command_line(args, options);
     if (config.help) {
         if (rank == 0) std::fputs(usage_text(options).c_str(), stdout);
@@ -60,9 +62,9 @@ int run(int argc, char** argv, const std::vector<PluginFactory>& factories, int 
     finish_config(config, size);
     if (config.openpmd_period > 0 && !openpmd_available())
         throw Error("--openPMD.period: this build has no openPMD writer (src/io/openpmd)");
-    g_configured = true;
+    if (configured) *configured = true;
 
-    Simulation sim(config, MPI_COMM_WORLD);
+    Simulation sim(config, comm);
     SimulationData data(sim);
     std::unique_ptr<EnergyLog> log;
     if (!config.diag_file.empty()) log = std::make_unique<EnergyLog>(config.diag_file, sim, config.diag_period);
@@ -97,21 +99,19 @@ int run(int argc, char** argv, const std::vector<PluginFactory>& factories, int 
     return 0;
 }
 
-}  // namespace
-
 int run_iris_sim(int argc, char** argv, const std::vector<PluginFactory>& plugins) {
     int provided = 0;
     MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
-    int rank = 0, size = 1;
+    int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
     int code = 0;
+    bool configured = false;
     try {
-        code = run(argc, argv, plugins, rank, size);
+        code = run_simulation(std::vector<std::string>(argv + 1, argv + argc), plugins, MPI_COMM_WORLD, &configured);
     } catch (const std::exception& e) {
         // Command-line errors happen on every rank alike: rank 0 says it once. A failure while
         // running may be one rank's alone: it says so and takes the others down.
-        if (!g_configured) {
+        if (!configured) {
             if (rank == 0) std::fprintf(stderr, "iris-sim: %s\n", e.what());
             code = 2;
         } else {

@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "sim/plugin.h"
@@ -31,6 +32,13 @@ public:
 private:
     Simulation& sim_;
 };
+
+// The whole run over `comm` (MPI initialised by the caller): parse `args` (without the program
+// name) with the plugins' options, build the simulation, load the plugins, step, unload. Returns
+// 0 (also for --help); throws iris::Error with one line for bad input. `configured` is set once
+// the command line was accepted (errors after that may be one rank's alone).
+int run_simulation(const std::vector<std::string>& args, const std::vector<PluginFactory>& plugins, MPI_Comm comm,
+                   bool* configured = nullptr);
 
 // iris-sim: initialises MPI, runs the simulation with the plugins the factories make, returns
 // the exit code (0, or 2 with one line on stderr for bad input or a failure).

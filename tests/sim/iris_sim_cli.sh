@@ -1,0 +1,49 @@
+#!/bin/bash
+# iris-sim from the outside: --help, one clear line and a non-zero exit for bad input, the energy
+# CSV with the SPEC §6 columns, and a run over two ranks.
+set -u
+sim=$1
+mpiexec=$2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+failures=0 passed=0
+pass() { passed=$((passed + 1)); }
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+"$sim" --help > "$dir/help.txt" 2>&1 && grep -q "usage:" "$dir/help.txt" && pass || fail "--help"
+
+# Bad input: exit status non-zero, exactly one line on stderr naming the problem.
+bad() {
+  local expect=$1; shift
+  if "$sim" "$@" > /dev/null 2> "$dir/err.txt"; then fail "accepted: $*"; return; fi
+  local lines; lines=$(wc -l < "$dir/err.txt")
+  if [ "$lines" -eq 1 ] && grep -q -- "$expect" "$dir/err.txt"; then pass; else fail "$* -> $(cat "$dir/err.txt")"; fi
+}
+bad "unknown option '--bogus'" --bogus
+bad "Courant" --dt 1
+bad "is not an integer" -s many
+bad "unknown scenario" --scenario plasma
+bad "needs a value" --density
+bad "moving window needs a non-periodic y" -m
+bad "8 ranks, but MPI runs 1" -d 2 2 2
+
+if "$sim" -g 8 8 8 --ppc 1 -s 4 --diag "$dir/e.csv" --diag.period 2 --quiet; then
+  head -1 "$dir/e.csv" | grep -q "^step,time_s,energy_E_J,energy_B_J,energy_kinetic_J,energy_total_J" && pass || fail "CSV columns: $(head -1 "$dir/e.csv")"
+  [ "$(wc -l < "$dir/e.csv")" -eq 4 ] && pass || fail "CSV rows (steps 0, 2, 4)"
+  python3 - "$dir/e.csv" <<'PY' && pass || fail "CSV values"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for r in rows:
+    total = float(r["energy_E_J"]) + float(r["energy_B_J"]) + float(r["energy_kinetic_J"])
+    assert abs(total - float(r["energy_total_J"])) <= 1e-6 * abs(total), r
+    assert float(r["gauss_residual"]) < 1e-5, r
+assert [int(r["step"]) for r in rows] == [0, 2, 4]
+PY
+else
+  fail "small run"
+fi
+"$mpiexec" --oversubscribe -np 2 "$sim" -d 2 1 1 -g 8 8 8 --ppc 1 -s 3 --quiet && pass || fail "two ranks"
+"$sim" --scenario lwfa -g 8 64 8 -m --absorber.cells 4 --plasma.start 1e-6 --plasma.ramp 0 -s 80 --quiet && pass || fail "lwfa with moving window"
+
+echo "iris-sim cli: $passed passed, $failures failed"
+[ "$failures" -eq 0 ]

@@ -36,7 +36,7 @@ target_include_directories(iris_sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/si
 target_link_libraries(iris_sim_tests PRIVATE iris_sim GTest::gtest)
 # Oversubscribed ranks yield instead of spinning in MPI waits (8 ranks on CI's 2 cores).
 set(iris_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1")
-foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*:PluginHost.*" "langmuir|Langmuir.*" "vacuum|VacuumLight.*:UpperHybrid.*" "weibel|Weibel.*"
+foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*:PluginHost.*" "langmuir|Langmuir.*" "vacuum|VacuumLight.*:UpperHybrid.*:Laser.*" "weibel|Weibel.*"
         "khi|KelvinHelmholtz.*" "thermal|Thermal.*")
   string(REPLACE "|" ";" parts "${group}")
   list(GET parts 0 name)

@@ -1,5 +1,6 @@
 #include "sim/laser.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -7,7 +8,8 @@
 
 namespace iris::sim {
 
-LaserSource make_laser(const LaserConfig& c, const Units& u, const double cell[3], Int3 global_cells, int absorber_cells) {
+LaserSource make_laser(const LaserConfig& c, const Units& u, const double cell[3], Int3 global_cells, int absorber_cells,
+                       double dt) {
     LaserSource l;
     l.enabled = c.enabled;
     if (!c.enabled) return l;
@@ -27,6 +29,10 @@ LaserSource make_laser(const LaserConfig& c, const Units& u, const double cell[3
     l.dy = float(cell[1] / u.length);
     l.dz = float(cell[2] / u.length);
     l.polarization = c.polarization;
+    // A plane wave leaving a one-layer current sheet of the Yee scheme has E = -J dy / (2 cos(k dy/2))
+    // with k the numerical wave number along y: sin(k dy/2) = dy/(c dt) · sin(ω dt/2).
+    double half_k_dy = std::asin(std::min(1.0, cell[1] / (kSpeedOfLight * dt) * std::sin(0.5 * omega_si * dt)));
+    l.sheet_gain = float(std::cos(half_k_dy));
     return l;
 }
 
@@ -50,7 +56,7 @@ void add_laser_current(Fields& f, const LaserSource& laser, float t) {
     const float peak = envelope * s.waist / radius;
     const float phase0 = s.omega * (t - s.t_peak) + gouy;
     // A sheet of surface current K radiates E = -K/2 to both sides (c = ε0 = 1): J = -2E/dy.
-    const float to_current = -2.0f / s.dy;
+    const float to_current = -2.0f * s.sheet_gain / s.dy;
     launch(f.backend(), "laser source", count, [=] IRIS_CPU_GPU(int64_t n) {
         int i = int(n % l.cells.x), k = int(n / l.cells.x);
         int64_t cell = l.index(i + l.guard, local_y + l.guard, k + l.guard);

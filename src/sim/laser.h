@@ -22,10 +22,12 @@ struct LaserSource {
     float sigma_t = 0;       // σ of the field envelope (√2 × the intensity σ)
     float centre_x = 0, centre_z = 0;  // beam axis (internal lengths)
     float dy = 1, dz = 1;    // cell size along y, z (internal)
+    float sheet_gain = 1;    // the Yee sheet radiates J·dy / (2 cos(k dy/2)): this undoes the cosine
     Polarization polarization = Polarization::linear_x;
 };
 
-LaserSource make_laser(const LaserConfig& c, const Units& u, const double cell[3], Int3 global_cells, int absorber_cells);
+LaserSource make_laser(const LaserConfig& c, const Units& u, const double cell[3], Int3 global_cells, int absorber_cells,
+                       double dt);
 
 // Adds the sheet current of time t (internal units) to f.j on the owned cells of the plane.
 void add_laser_current(Fields& f, const LaserSource& laser, float t);

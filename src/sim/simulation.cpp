@@ -59,7 +59,7 @@ Simulation::Simulation(const SimConfig& config, MPI_Comm comm) : config_(config)
         absorber_.open_low[a] = !c.periodic[a] && domain_->at_boundary(a, 0);
         absorber_.open_high[a] = !c.periodic[a] && domain_->at_boundary(a, 1);
     }
-    laser_ = make_laser(c.laser, units_, c.cell, c.cells, int(c.absorber_cells));
+    laser_ = make_laser(c.laser, units_, c.cell, c.cells, int(c.absorber_cells), c.dt);
 
     if (c.ppc > 0) {
         const double theta = c.temperature / kElectronRestEnergyKeV;  // kT / m_e c²

@@ -169,6 +169,35 @@ TEST(VacuumLight, PulseMovesAtTheYeeGroupVelocity) {
     EXPECT_GT(std::fabs(measured - 1.0), 0.02);  // the test tells Yee from the exact light speed
 }
 
+TEST(Laser, PlaneWavePeakFieldIsA0) {
+    // The lwfa laser with a waist far wider than the box, periodic across: a plane wave whose peak
+    // field must be a0·m_e·c·ω/e (4.0 TV/m per unit a0 at 0.8 µm) after it left the source sheet.
+    SimConfig c = scenario_config("lwfa", {4, 448, 4});
+    c.periodic[0] = c.periodic[2] = true;
+    c.ppc = 0;
+    c.laser.waist = 1.0;
+    c.laser.a0 = 2.0;
+    finish_config(c, 1);
+    Simulation sim(c, MPI_COMM_SELF);
+    const Layout& l = sim.fields().layout;
+    double peak = 0;
+    for (int n = 0; n < 700; ++n) {
+        sim.step();
+        if (n % 5) continue;
+        std::vector<float> ex = test::owned_component(sim, sim.fields().e, 0);
+        // Only past the source plane and clear of the far absorber.
+        for (int64_t m = 0; m < l.owned_volume(); ++m) {
+            int j = int((m / l.cells.x) % l.cells.y);
+            if (j > 40 && j < c.cells.y - 48) peak = std::max(peak, double(std::fabs(ex[size_t(m)])));
+        }
+    }
+    const double omega = 2 * kPi * kSpeedOfLight / c.laser.wavelength;
+    const double expected = c.laser.a0 * kElectronMass * kSpeedOfLight * omega / kElementaryCharge;
+    const double measured = peak * sim.units().efield;
+    std::printf("laser: peak E_x %.4g V/m, a0 m_e c omega / e = %.4g V/m\n", measured, expected);
+    EXPECT_NEAR(measured / expected, 1.0, 0.02);
+}
+
 // Field energy in B over time, for growth-rate fits; times in 1/ω_p.
 struct Series {
     std::vector<double> t, magnetic, electric;

@@ -46,6 +46,39 @@ void gauss_law(int shape) {
 TEST(GaussLaw, ResidualStaysAtRoundOffTSC) { gauss_law(2); }
 TEST(GaussLaw, ResidualStaysAtRoundOffCIC) { gauss_law(1); }
 
+TEST(MovingWindow, FollowsTheLightAndKeepsThePlasma) {
+    // A cold uniform plasma (laser off) in a window moving along +y over bricks split along y
+    // too: every shift drops the back layer and loads a fresh one at the front, so the count
+    // stays, positions stay inside the window, and the offset follows c·t past 90 % of the box.
+    SimConfig c = scenario_config("lwfa", {8, 64, 8});
+    c.decomposition = decomposition_for(mpi_size());
+    c.laser.enabled = false;
+    c.plasma_start = 0;
+    c.plasma_ramp = 0;
+    c.ppc = 1;
+    c.moving_window = true;
+    c.absorber_cells = 4;
+    finish_config(c, mpi_size());
+    Simulation sim(c, MPI_COMM_WORLD);
+    const int steps = 300;
+    for (int n = 0; n < steps; ++n) sim.step();
+    const double dt_over_dy = c.dt * kSpeedOfLight / c.cell[1];
+    const int expected = int(std::floor(steps * dt_over_dy - 0.9 * c.cells.y)) + 1;
+    EXPECT_EQ(sim.info().window_offset.y, expected);
+    EXPECT_GT(expected, 50);
+    Species* e = sim.find_species("electrons");
+    ASSERT_NE(e, nullptr);
+    double count = sim.domain().sum(double(e->count()));
+    EXPECT_EQ(count, 8.0 * 64 * 8);
+    std::vector<float> y(size_t(e->count()));
+    detail::copy(Backend::cpu, y.data(), c.backend, e->component(1), y.size() * sizeof(float));
+    const Layout& l = sim.fields().layout;
+    for (float v : y) {
+        EXPECT_GE(v, float(l.lo.y));
+        EXPECT_LT(v, float(l.lo.y + l.cells.y));
+    }
+}
+
 TEST(Decomposition, OneBrickAndEightBricksGiveTheSameFields) {
     if (mpi_size() != 8) GTEST_SKIP() << "needs mpirun -np 8";
     SimConfig c = scenario_config("thermal", {16, 16, 16});

@@ -25,7 +25,18 @@ foreach(spec "1|1 1 1" "2|2 1 1 1 2 1 1 1 2" "3|3 1 1" "4|2 2 1 2 1 2 1 2 2" "5|
     ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
 endforeach()
 
+# The same compositing with the bricks rendered and blended on the GPU (all ranks share the device).
+# mpirun is looked up on PATH when the test runs, so that the GPU machine's carried OpenMPI is used.
+add_test(NAME gpu_mpi_composite_4
+         COMMAND mpirun --oversubscribe -np 4 $<TARGET_FILE:iris_mpi_tests> 2 2 1 1 2 2)
+set_tests_properties(gpu_mpi_composite_4 PROPERTIES LABELS "gpu;mpi" SKIP_RETURN_CODE 77
+  ENVIRONMENT "IRIS_TEST_BACKEND=cuda;OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1")
+
+add_subdirectory(web)
 add_subdirectory(cli)
+add_subdirectory(server)
+add_subdirectory(insitu)
+add_subdirectory(e2e)
 
 # The simulation (issue 4): unit and physics validation on one rank; charge conservation and the
 # decomposition comparison under real mpirun with 8 ranks. The gpu-labelled runs repeat them on
@@ -50,9 +61,14 @@ set_tests_properties(sim_mpi_8 PROPERTIES LABELS "cpu;mpi;sim" ENVIRONMENT "IRIS
 add_test(NAME sim_gpu COMMAND iris_sim_tests --gtest_filter=-GaussLaw.*:Decomposition.*:MovingWindow.*)
 set_tests_properties(sim_gpu PROPERTIES LABELS "gpu;sim" SKIP_RETURN_CODE 77
   ENVIRONMENT "IRIS_TEST_BACKEND=cuda;IRIS_SIM_TEST_LARGE=1;${iris_mpi_env}")
-add_test(NAME sim_gpu_mpi_8 COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 8 $<TARGET_FILE:iris_sim_tests>
+# Plain mpirun: on the GPU machine the carried OpenMPI is on PATH, not at this machine's path.
+add_test(NAME sim_gpu_mpi_8 COMMAND mpirun --oversubscribe -np 8 $<TARGET_FILE:iris_sim_tests>
          --gtest_filter=GaussLaw.*:Decomposition.*:MovingWindow.*)
 set_tests_properties(sim_gpu_mpi_8 PROPERTIES LABELS "gpu;mpi;sim" SKIP_RETURN_CODE 77
   ENVIRONMENT "IRIS_TEST_BACKEND=cuda;OMP_NUM_THREADS=1;${iris_mpi_env}")
 add_test(NAME sim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim/iris_sim_cli.sh $<TARGET_FILE:iris-sim> ${MPIEXEC_EXECUTABLE})
 set_tests_properties(sim_cli PROPERTIES LABELS "cpu;sim" ENVIRONMENT "OMP_NUM_THREADS=1;${iris_mpi_env}")
+add_subdirectory(io)
+add_test(NAME sim_openpmd COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim/openpmd_output.sh $<TARGET_FILE:iris-sim> ${MPIEXEC_EXECUTABLE})
+set_tests_properties(sim_openpmd PROPERTIES LABELS "cpu;mpi;sim" TIMEOUT 120 SKIP_RETURN_CODE 77
+  ENVIRONMENT "OMP_NUM_THREADS=1;${iris_mpi_env}")

@@ -24,9 +24,9 @@ run)
   nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader | tee "$logs/card.txt"
   bin=.gpu/sim/bin
   status=0
-  IRIS_TEST_BACKEND=cuda IRIS_SIM_TEST_LARGE=1 $bin/iris_sim_tests 2>&1 | tee "$logs/sim-gpu.log" || status=1
+  IRIS_TEST_BACKEND=cuda IRIS_SIM_TEST_LARGE=1 $bin/iris_sim_tests --gtest_filter=-GaussLaw.*:Decomposition.*:MovingWindow.* 2>&1 | tee "$logs/sim-gpu.log" || status=1
   IRIS_TEST_BACKEND=cuda OMP_NUM_THREADS=1 mpirun --oversubscribe -np 8 $bin/iris_sim_tests \
-    --gtest_filter='GaussLaw.*:Decomposition.*' 2>&1 | tee "$logs/sim-gpu-mpi.log" || status=1
+    --gtest_filter='GaussLaw.*:Decomposition.*:MovingWindow.*' 2>&1 | tee "$logs/sim-gpu-mpi.log" || status=1
   $bin/iris-bench pic --backend cuda --repeat "${STEPS:-20}" 2>&1 | tee "$logs/bench-pic.log" || status=1
   exit $status
   ;;

@@ -29,12 +29,16 @@ const char* strategy_name(Strategy strategy) {
     }
 }
 
-Strategy choose_strategy(int ranks, long long pixels) {
+Strategy choose_strategy(int ranks, long long pixels, bool resident) {
     // From iris-bench composite on the H100 machine's 16 cores (docs/PERFORMANCE.md, 69242f7):
     // direct-send was fastest, or within 5 % of radix-k, at 2 to 16 ranks for every image size
     // (one round, every byte sent once); binary-swap never won. Beyond what was measured, radix-k
     // (k = 4) keeps the messages per rank bounded where direct-send's P - 1 would grow (Kendall et
     // al.'s radix-k results); small images stay direct-send, their messages being few bytes.
+    // The resident path (8 ranks on one H100) was fastest with binary-swap up to 1920x1080: fewer
+    // parts per round mean fewer flag read-backs and copies, each a device synchronisation.
+    bool power_of_two = (ranks & (ranks - 1)) == 0;
+    if (resident && power_of_two && ranks >= 4 && pixels <= 4 << 20) return Strategy::binary_swap;
     if (ranks <= 16) return Strategy::direct_send;
     return pixels >= 1 << 18 ? Strategy::radix_k : Strategy::direct_send;
 }
@@ -47,6 +51,7 @@ public:
     HostStore(LocalImage&& image, const CompositeOptions& options) : records_(std::move(image)), options_(options) {}
     PixelLayout layout() const { return records_.layout; }
     long long pixels() const { return records_.pixels(); }
+    bool resident() const { return false; }
 
     engine::Span encode(engine::Region part, int slot, CompositeStats& stats) {
         if (int(outgoing_.size()) <= slot) outgoing_.resize(slot + 1);

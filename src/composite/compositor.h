@@ -42,8 +42,9 @@ struct CompositeStats {
 
 Strategy parse_strategy(const std::string& name);  // direct-send, binary-swap, radix-k, auto
 const char* strategy_name(Strategy strategy);
-// The strategy `automatic` picks for `ranks` ranks and `pixels` pixels (see docs/PERFORMANCE.md).
-Strategy choose_strategy(int ranks, long long pixels);
+// The strategy `automatic` picks for `ranks` ranks and `pixels` pixels, for the host compositor or
+// the GPU-resident one (`resident`), from the measurements in docs/PERFORMANCE.md.
+Strategy choose_strategy(int ranks, long long pixels, bool resident = false);
 
 // `order` lists all ranks of `comm` front to back. Every rank calls this with an image of the same
 // size and mode, which it hands over (alpha composites in its memory). Returns the composite on the

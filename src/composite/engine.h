@@ -2,7 +2,7 @@
 // rounds, partners, regions and the final gather are the same for both; where the pixels live and
 // how they are packed, sent, unpacked and blended is the `Store`'s job:
 //
-//   PixelLayout layout() const;  long long pixels() const;
+//   PixelLayout layout() const;  long long pixels() const;  bool resident() const;
 //   Span encode(Region part, int slot, CompositeStats&)   wire form of records[part], valid until
 //                                                          the slot is encoded again
 //   void receive(MPI_Comm, int source, int tag)           the next message, held by the store
@@ -84,7 +84,7 @@ LocalImage run(MPI_Comm comm, Store& store, int width, int height, const std::ve
     CompositeStats local;
     const PixelLayout layout = store.layout();
     const long long pixels = store.pixels();
-    Strategy strategy = options.strategy == Strategy::automatic ? choose_strategy(size, pixels) : options.strategy;
+    Strategy strategy = options.strategy == Strategy::automatic ? choose_strategy(size, pixels, store.resident()) : options.strategy;
     local.strategy = strategy;
 
     int position = int(std::find(order.begin(), order.end(), rank) - order.begin());

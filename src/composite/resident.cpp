@@ -125,6 +125,7 @@ public:
 
     PixelLayout layout() const { return layout_; }
     long long pixels() const { return pixels_; }
+    bool resident() const { return true; }
 
     engine::Span encode(engine::Region part, int slot, CompositeStats& stats) {
         const PixelLayout l = layout_;

@@ -282,6 +282,7 @@ private:
         auto t2 = Clock::now();
         RgbImage rgb = finish_image(image, scene);  // a preview goes out at its own size; clients scale it
         std::vector<uint8_t> bytes(size_t(rgb.width) * rgb.height * 3);
+#pragma omp parallel for schedule(static)
         for (size_t i = 0; i < rgb.pixels.size(); ++i) {
             Vec3 c = rgb.pixels[i];
             bytes[3 * i] = uint8_t(std::lround(255.0f * clampf(c.x, 0.0f, 1.0f)));

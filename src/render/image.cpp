@@ -35,6 +35,8 @@ RgbImage finish_image(const LocalImage& image, const Scene& scene) {
     out.pixels.resize(size_t(out.width) * out.height);
     float weights[2] = {scene.sources.size() > 1 ? scene.weight_a : 1.0f, 1.0f - scene.weight_a};
     Vec3 bg = scene.background;
+    // Rows are independent; on rank 0 of an in situ run this is on every frame's critical path.
+#pragma omp parallel for schedule(static)
     for (int y = 0; y < out.height; ++y)
         for (int x = 0; x < out.width; ++x) {
             // Nearest pixel of a smaller (preview) image.

@@ -48,7 +48,6 @@ Applied update_scene(ViewState& state, const std::string& update, const std::vec
 Applied apply_message(ViewState& state, const net::Message& m, const std::vector<std::string>& sources) {
     using net::MessageId;
     Applied result;
-    json current = json::parse(scene_to_json(state.scene));
     auto source_update = [&](int index, const json& fields) {
         json list = json::array();
         for (int i = 0; i < index; ++i) list.push_back(json::object());
@@ -101,7 +100,7 @@ Applied apply_message(ViewState& state, const net::Message& m, const std::vector
                 // range is found again from the data.
                 json fields{{"name", name}, {"range", "auto"}, {"expression", ""}};
                 if (index < int(state.scene.sources.size()))
-                    fields["transfer_function"] = current["sources"][index]["transfer_function"];
+                    fields["transfer_function"] = json::parse(scene_to_json(state.scene))["sources"][index]["transfer_function"];
                 if (index == 1 && state.scene.sources.empty()) {
                     result.error = "DataSourceB: there is no source A";
                     return result;

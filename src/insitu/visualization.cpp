@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -335,8 +336,8 @@ private:
         if (in_place) {
             view.data = f.data;
         } else {
-            long long span = 0;  // elements from the first to one past the last stored element
-            span = (f.extent.x - 1) * f.stride_x + (f.extent.y - 1) * f.stride_y + (f.extent.z - 1) * f.stride_z +
+            // Elements from the first to one past the last stored element.
+            long long span = (f.extent.x - 1) * f.stride_x + (f.extent.y - 1) * f.stride_y + (f.extent.z - 1) * f.stride_z +
                    (f.components - 1) * f.component_stride + 1;
             Buffer<float>& copy = scratch_[name];
             if (copy.size() < size_t(span) || copy.backend() != info_.backend) copy = Buffer<float>(info_.backend, size_t(span));
@@ -344,7 +345,7 @@ private:
             view.data = copy.data();
         }
         renderer_->set_field(name, view);
-        bound_[name] = true;
+        bound_.insert(name);
     }
 
     // One line per message applied on this rank: its number, name, payload checksum and outcome,
@@ -416,7 +417,7 @@ private:
     std::unique_ptr<Renderer> renderer_;
     std::unique_ptr<ResidentCompositor> resident_;
     std::map<std::string, Buffer<float>> scratch_;
-    std::map<std::string, bool> bound_;
+    std::set<std::string> bound_;  // fields handed to the renderer for this step
     std::unique_ptr<net::SimLink> link_;
     uint64_t step_ = 0, data_step_ = 0, last_step_sent_ = ~uint64_t(0);
     bool data_fresh_ = false, view_changed_ = false, finished_ = false;

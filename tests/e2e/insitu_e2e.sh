@@ -8,31 +8,16 @@
 set -euo pipefail
 build=$1
 work=$2
-rm -rf "$work"
-mkdir -p "$work"
+source "$(dirname "$0")/server.sh"
 server_log=$work/server.log
 sim_log=$work/sim.log
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
-  wait 2> /dev/null || true
-}
-trap cleanup EXIT
 fail() {
   echo "FAIL: $*"
   echo "--- server log"; tail -20 "$server_log" || true
   echo "--- simulation log"; tail -20 "$sim_log" || true
   exit 1
 }
-
-"$build/apps/iris-server" --sim-port 0 --http-port 0 --token e2e-token > "$server_log" 2>&1 &
-pids+=($!)
-for _ in $(seq 100); do grep -q '^http-port' "$server_log" && break; sleep 0.1; done
-sim_port=$(awk '/^sim-port/ {print $2}' "$server_log")
-http_port=$(awk '/^http-port/ {print $2}' "$server_log")
-[ -n "$sim_port" ] && [ -n "$http_port" ] || fail "the server printed no ports"
-server=http://127.0.0.1:$http_port
-client() { "$build/apps/iris-client" --server "$server" --token e2e-token "$@"; }
+start_server "$build" "$work" e2e-token
 
 mkdir -p "$work/trace" "$work/output"
 mpirun --oversubscribe -np 4 "$build/apps/iris-sim" --scenario lwfa -d 1 4 1 -g 16 64 16 -s 100000 \

@@ -8,27 +8,13 @@ set -euo pipefail
 build=$1
 work=$2
 here=$(cd "$(dirname "$0")" && pwd)
-rm -rf "$work"
-mkdir -p "$work"
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
-  wait 2> /dev/null || true
-}
-trap cleanup EXIT
+source "$here/server.sh"
 fail() {
   echo "FAIL: $*"
   tail -20 "$work/server.log" || true
   exit 1
 }
-"$build/apps/iris-server" --sim-port 0 --http-port 0 --token t > "$work/server.log" 2>&1 &
-server=$!
-pids+=($server)
-for _ in $(seq 100); do grep -q '^http-port' "$work/server.log" && break; sleep 0.1; done
-sim_port=$(awk '/^sim-port/ {print $2}' "$work/server.log")
-http_port=$(awk '/^http-port/ {print $2}' "$work/server.log")
-client() { "$build/apps/iris-client" --server "http://127.0.0.1:$http_port" --token t "$@"; }
-
+start_server "$build" "$work" t
 run_sim() {  # name -> seconds the run took
   local start end
   start=$(date +%s.%N)
@@ -56,7 +42,7 @@ echo "simulation: $baseline s without viewers, $noisy s with 3 stalled and 1 van
 awk "BEGIN {exit !($noisy < 1.5 * $baseline + 3)}" || fail "the bad viewers slowed the simulation ($baseline s -> $noisy s)"
 
 # The server still serves, and its memory stayed bounded while the viewers stalled.
-rss_kb=$(awk '/VmRSS/ {print $2}' /proc/$server/status)
+rss_kb=$(awk '/VmRSS/ {print $2}' /proc/$server_pid/status)
 echo "server resident memory: $rss_kb kB"
 [ "$rss_kb" -lt 400000 ] || fail "the server holds $rss_kb kB"
 grep -q 'quiet' <(client list) || fail "the server no longer lists the finished run"

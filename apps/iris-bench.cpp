@@ -17,7 +17,8 @@ namespace {
 
 const char* kUsage = R"(usage: iris-bench render [--set 7.1|7.2|target|all|smoke] [--repeat N]
                          [--backend cpu|cuda] [--sampling auto|direct|derived|texture] [--options-too]
-       mpirun -np P iris-bench composite [--repeat N] [--dense] [--float16] [--resident [--backend B]]
+       mpirun -np P iris-bench composite [--repeat N] [--dense] [--float16] [--finished]
+                                         [--resident [--backend B]]
        [mpirun -np P] iris-bench pic [--set khi|lwfa|all|smoke] [--repeat STEPS] [--backend cpu|cuda]
 Times the ray caster on built-in laser-wakefield-like data made on the device, in the thesis's
 chapter 7 view (an oblique bird's-eye view filling the screen, Red-Green, default opacity):
@@ -30,7 +31,8 @@ Prints median, min and max ms per frame over N frames (default 20) after 3 warm-
 composite times direct-send, binary-swap and radix-k (k=4) on 1024x1024, 1600x1200, 1920x1080 and
 4096x4096 RGBA float images (sparse brick rectangles unless --dense) and the bytes each rank sends;
 --resident composites the images where they lie (the GPU's memory with --backend cuda, the default
-when a GPU is present).
+when a GPU is present); --finished gathers the finished 8-bit frame (each rank finishes its region
+over the background, as the in situ plugin does) instead of float RGBA.
 pic times the simulation (KHI-like: TSC, 25 ppc; LWFA-like: 2 ppc, laser): ns per particle and step
 (push, gather, deposit, migration), field-solver cells per second, ms per step.)";
 
@@ -42,7 +44,7 @@ int run(int argc, char** argv) {
     std::string command = argv[1];
     if (command != "render" && command != "composite" && command != "pic")
         throw Error("unknown benchmark '" + command + "' (expected render, composite or pic)");
-    bool dense = false, half = false, resident = false;
+    bool dense = false, half = false, resident = false, finished = false;
     std::string set = "all", sampling = "auto", backend_text;
     int repeat = 20;
     bool options_too = false;
@@ -59,6 +61,7 @@ int run(int argc, char** argv) {
         else if (flag == "--dense") dense = true;
         else if (flag == "--float16") half = true;
         else if (flag == "--resident") resident = true;
+        else if (flag == "--finished") finished = true;
         else if (flag == "--repeat") {
             std::string v = value();
             char* end = nullptr;
@@ -73,7 +76,7 @@ int run(int argc, char** argv) {
         }
     }
     Backend backend = backend_text.empty() ? (cuda_available() ? Backend::cuda : Backend::cpu) : parse_backend(backend_text);
-    if (command == "composite") return composite_benchmark(repeat, dense, half, resident, backend);
+    if (command == "composite") return composite_benchmark(repeat, dense, half, resident, finished, backend);
     if (command == "pic") return pic_benchmark(backend, set == "all" ? "all" : set, repeat);
     return render_benchmark(backend, set, repeat, sampling, options_too);
 }

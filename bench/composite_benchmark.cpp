@@ -46,7 +46,7 @@ LocalImage sub_image(int width, int height, int rank, int size, bool dense) {
 
 }  // namespace
 
-int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backend backend) {
+int composite_benchmark(int repeats, bool dense, bool half, bool resident, bool finished, Backend backend) {
     int rank = 0, size = 1;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -55,8 +55,9 @@ int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backe
     const int sizes[][2] = {{1024, 1024}, {1600, 1200}, {1920, 1080}, {4096, 4096}};
     const Strategy strategies[] = {Strategy::direct_send, Strategy::binary_swap, Strategy::radix_k};
     if (rank == 0) {
-        std::printf("# iris-bench composite: %d ranks, %s images, %s colour, %s, %d repeats (median, min, max of the slowest rank)\n",
+        std::printf("# iris-bench composite: %d ranks, %s images, %s colour, %s, %s, %d repeats (median, min, max of the slowest rank)\n",
                     size, dense ? "dense" : "sparse (brick rectangles)", half ? "float16" : "float32",
+                    finished ? "gathering finished RGB8" : "gathering float RGBA",
                     resident ? (std::string("resident on ") + device_name(backend)).c_str() : "host", repeats);
         std::printf("%-12s %-10s %9s %9s %9s %14s %14s %14s\n", "strategy", "image", "median_ms", "min_ms", "max_ms",
                     "sent_B/rank", "dense_B/rank", "2(1-1/p)WH16");
@@ -86,7 +87,10 @@ int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backe
                 synchronize(backend);
                 MPI_Barrier(MPI_COMM_WORLD);
                 double t = MPI_Wtime();
-                if (resident) compositor.composite(MPI_COMM_WORLD, on_device, order, options, &stats);
+                const Vec3 background{0.1f, 0.1f, 0.1f};
+                if (resident && finished) compositor.composite_rgb8(MPI_COMM_WORLD, on_device, order, options, background, &stats);
+                else if (resident) compositor.composite(MPI_COMM_WORLD, on_device, order, options, &stats);
+                else if (finished) composite_rgb8(MPI_COMM_WORLD, std::move(handed), order, options, background, &stats);
                 else composite(MPI_COMM_WORLD, std::move(handed), order, options, &stats);
                 double ms = (MPI_Wtime() - t) * 1e3;
                 MPI_Allreduce(MPI_IN_PLACE, &ms, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);

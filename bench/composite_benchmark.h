@@ -8,6 +8,7 @@ namespace iris {
 // Times each compositing strategy for 1024^2, 1600x1200, 1920x1080 and 4096^2 RGBA float images and
 // prints, on rank 0, ms per frame and bytes sent per rank against 2(1-1/p)*W*H*16.
 // With `resident`, the images lie in `backend` memory and the GPU-resident compositor blends them there.
-int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backend backend);
+// With `finished`, the display rank gathers the finished 8-bit frame (composite_rgb8).
+int composite_benchmark(int repeats, bool dense, bool half, bool resident, bool finished, Backend backend);
 
 }  // namespace iris

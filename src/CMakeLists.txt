@@ -33,7 +33,7 @@ target_link_libraries(iris_net PUBLIC iris_core nlohmann_json::nlohmann_json Thr
   PRIVATE PNG::PNG ${TURBOJPEG_LIBRARY})
 
 # The in situ visualization plugin: simulation fields -> renderer -> compositor -> link to the server.
-add_library(iris_insitu STATIC insitu/steering.cpp insitu/visualization.cpp)
+add_library(iris_insitu STATIC insitu/encoder.cpp insitu/steering.cpp insitu/visualization.cpp)
 target_link_libraries(iris_insitu PUBLIC iris_composite iris_net)
 
 # The PIC simulation (issue 4): knows nothing of rendering; depends on exec and MPI only.

@@ -9,6 +9,7 @@
 #include "composite/engine.h"
 #include "composite/pixels.h"
 #include "core/error.h"
+#include "render/finish.h"
 
 namespace iris {
 
@@ -74,6 +75,17 @@ public:
     }
     void accumulate_end(engine::Region keep) { std::copy(accumulated_.begin(), accumulated_.end(), records_.at(keep.lo)); }
     const float* records_on_host(engine::Region r) { return records_.at(r.lo); }
+    const uint8_t* rgb8_on_host(engine::Region r, Vec3 background) {
+        const int n = records_.layout.floats_per_pixel;
+        finished_.resize(size_t(r.hi - r.lo) * 3);
+        const float* records = records_.at(r.lo);
+#pragma omp parallel for schedule(static)
+        for (long long i = 0; i < r.hi - r.lo; ++i) {
+            const float* c = records + i * n;
+            finish_pixel({c[0], c[1], c[2], c[3]}, background, finished_.data() + 3 * i);
+        }
+        return finished_.data();
+    }
 
 private:
     // The held message as dense records of `part`.
@@ -88,6 +100,7 @@ private:
     std::vector<std::vector<uint8_t>> outgoing_;
     std::vector<uint8_t> message_;
     std::vector<float> accumulated_, incoming_;
+    std::vector<uint8_t> finished_;
 };
 
 }  // namespace
@@ -97,6 +110,15 @@ LocalImage composite(MPI_Comm comm, LocalImage mine, const std::vector<int>& ord
     const int width = mine.width, height = mine.height;
     HostStore store(std::move(mine), options);
     return engine::run(comm, store, width, height, order, options, stats);
+}
+
+std::vector<uint8_t> composite_rgb8(MPI_Comm comm, LocalImage mine, const std::vector<int>& order,
+                                    const CompositeOptions& options, Vec3 background, CompositeStats* stats) {
+    const int width = mine.width, height = mine.height;
+    HostStore store(std::move(mine), options);
+    std::vector<uint8_t> rgb;
+    engine::run(comm, store, width, height, order, options, stats, &rgb, background);
+    return rgb;
 }
 
 }  // namespace iris

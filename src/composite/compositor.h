@@ -52,4 +52,11 @@ Strategy choose_strategy(int ranks, long long pixels, bool resident = false);
 LocalImage composite(MPI_Comm comm, LocalImage mine, const std::vector<int>& order,
                      const CompositeOptions& options, CompositeStats* stats = nullptr);
 
+// The finished frame instead (alpha and iso; mip is coloured after compositing, with the transfer
+// functions): each rank finishes its final region over `background` (render/finish.h) and the
+// display rank (all with to_all) gathers 8-bit RGB, rows from the top; empty elsewhere. A sixth of
+// the float gather's bytes, and the finishing is spread over the ranks.
+std::vector<uint8_t> composite_rgb8(MPI_Comm comm, LocalImage mine, const std::vector<int>& order,
+                                    const CompositeOptions& options, Vec3 background, CompositeStats* stats = nullptr);
+
 }  // namespace iris

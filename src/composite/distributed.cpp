@@ -6,9 +6,22 @@
 
 namespace iris {
 
+namespace {
+
+template <typename Image>
+LocalImage shape_of(const Image& image) {
+    LocalImage shape;
+    shape.width = image.width;
+    shape.height = image.height;
+    shape.mode = image.mode;
+    return shape;
+}
+
+}  // namespace
+
 LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Decomposition decomposition,
                               const Scene& scene, RenderOptions options, const CompositeOptions& composite_options,
-                              FrameStats* stats, ResidentCompositor* resident) {
+                              FrameStats* stats, ResidentCompositor* resident, std::vector<uint8_t>* rgb8) {
     int size = 1;
     MPI_Comm_size(comm, &size);
     if (size != decomposition.count())
@@ -28,11 +41,21 @@ LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Deco
         if (resident->backend() != renderer.backend()) throw Error("composite: the resident compositor's backend differs from the renderer's");
         ResidentImage mine = renderer.render_resident(scene, options);
         std::vector<int> order = visibility_order(grid, decomposition, make_camera_frame(scene.camera, mine.width, mine.height));
-        result = resident->composite(comm, mine, order, composite_options, &composite_stats);
+        if (rgb8) {
+            *rgb8 = resident->composite_rgb8(comm, mine, order, composite_options, scene.background, &composite_stats);
+            result = shape_of(mine);
+        } else {
+            result = resident->composite(comm, mine, order, composite_options, &composite_stats);
+        }
     } else {
         LocalImage mine = renderer.render(scene, options);
         std::vector<int> order = visibility_order(grid, decomposition, make_camera_frame(scene.camera, mine.width, mine.height));
-        result = composite(comm, std::move(mine), order, composite_options, &composite_stats);
+        if (rgb8) {
+            result = shape_of(mine);
+            *rgb8 = composite_rgb8(comm, std::move(mine), order, composite_options, scene.background, &composite_stats);
+        } else {
+            result = composite(comm, std::move(mine), order, composite_options, &composite_stats);
+        }
     }
     if (stats) {
         stats->render = renderer.timings();

@@ -20,9 +20,12 @@ struct FrameStats {
 // Collective over `comm`, whose size must equal the decomposition's brick count; rank r renders
 // brick r (its renderer's domain). Returns the composite on the display rank (or all). With a
 // `resident` compositor (of the renderer's backend) the images are composited where they were
-// rendered (on the GPU for CUDA); without, on the host.
+// rendered (on the GPU for CUDA); without, on the host. With `rgb8` (alpha and iso), the display
+// rank receives the finished 8-bit frame there instead (composite_rgb8) and the image returned
+// carries only its size and mode.
 LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Decomposition decomposition,
                               const Scene& scene, RenderOptions options, const CompositeOptions& composite_options,
-                              FrameStats* stats = nullptr, ResidentCompositor* resident = nullptr);
+                              FrameStats* stats = nullptr, ResidentCompositor* resident = nullptr,
+                              std::vector<uint8_t>* rgb8 = nullptr);
 
 }  // namespace iris

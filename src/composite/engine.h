@@ -12,6 +12,8 @@
 //   void accumulate_received(Region keep)                 acc = acc over message
 //   void accumulate_end(Region keep)                      records[keep] = acc
 //   const float* records_on_host(Region r)                records[r] readable on the host
+//   const uint8_t* rgb8_on_host(Region r, Vec3 background) records[r] finished (render/finish.h):
+//                                                          3 bytes a pixel, readable on the host
 #pragma once
 
 #include <mpi.h>
@@ -72,9 +74,13 @@ inline double ms_since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
+// With `rgb8` (alpha and iso only), every rank finishes its final region over `background` and
+// the display rank gathers 3 bytes a pixel into *rgb8 instead of the float records; the returned
+// image then carries only its size and mode.
 template <typename Store>
 LocalImage run(MPI_Comm comm, Store& store, int width, int height, const std::vector<int>& order,
-               const CompositeOptions& options, CompositeStats* stats) {
+               const CompositeOptions& options, CompositeStats* stats, std::vector<uint8_t>* rgb8 = nullptr,
+               Vec3 background = {0, 0, 0}) {
     int rank = 0, size = 1;
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &size);
@@ -84,6 +90,7 @@ LocalImage run(MPI_Comm comm, Store& store, int width, int height, const std::ve
     CompositeStats local;
     const PixelLayout layout = store.layout();
     const long long pixels = store.pixels();
+    if (rgb8 && layout.mode == Mode::mip) throw Error("composite: mip is coloured after compositing, not finished per region");
     Strategy strategy = options.strategy == Strategy::automatic ? choose_strategy(size, pixels, store.resident()) : options.strategy;
     local.strategy = strategy;
 
@@ -158,8 +165,38 @@ LocalImage run(MPI_Comm comm, Store& store, int width, int height, const std::ve
     }
     local.exchange_ms = ms_since(t0);
 
-    // Gather the regions (dense float32 records) on the display rank, or everywhere.
+    // Gather the regions (dense float32 records, or finished bytes) on the display rank, or everywhere.
     auto t1 = std::chrono::steady_clock::now();
+    if (rgb8) {
+        std::vector<int> counts(size, 0), displacements(size, 0);
+        for (int v = 0; v < virtual_count; ++v) {
+            Region g = final_region(pixels, rounds, v);
+            int owner = order[first_position_of(v)];
+            counts[owner] = int((g.hi - g.lo) * 3);
+            displacements[owner] = int(g.lo * 3);
+        }
+        int send_count = active ? int((region.hi - region.lo) * 3) : 0;
+        const uint8_t* send = active ? store.rgb8_on_host(region, background) : nullptr;
+        bool receives = options.to_all || rank == options.display_rank;
+        rgb8->resize(receives ? size_t(pixels) * 3 : 0);
+        if (options.to_all) {
+            MPI_Allgatherv(send, send_count, MPI_BYTE, rgb8->data(), counts.data(), displacements.data(), MPI_BYTE, comm);
+            local.bytes_sent += (long long)send_count * (size - 1);
+        } else {
+            MPI_Gatherv(send, send_count, MPI_BYTE, receives ? rgb8->data() : nullptr, counts.data(), displacements.data(),
+                        MPI_BYTE, options.display_rank, comm);
+            if (rank != options.display_rank) local.bytes_sent += send_count;
+        }
+        local.bytes_dense += (long long)(region.hi - region.lo) * layout.floats_per_pixel * 4 * active *
+                             (options.to_all ? size - 1 : (rank != options.display_rank));
+        local.gather_ms = ms_since(t1);
+        if (stats) *stats = local;
+        LocalImage shape;
+        shape.width = width;
+        shape.height = height;
+        shape.mode = layout.mode;
+        return shape;
+    }
     const int r = layout.floats_per_pixel;
     std::vector<int> counts(size, 0), displacements(size, 0);
     for (int v = 0; v < virtual_count; ++v) {

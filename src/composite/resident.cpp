@@ -5,6 +5,7 @@
 #include "composite/engine.h"
 #include "composite/pixels.h"
 #include "exec/parallel_for.h"
+#include "render/finish.h"
 
 namespace iris {
 
@@ -93,12 +94,20 @@ void unpack_blend(Backend backend, PixelLayout l, bool half, const uint8_t* payl
     });
 }
 
+void finish_records(Backend backend, PixelLayout l, long long count, const float* records, Vec3 background, uint8_t* rgb) {
+    const int r = l.floats_per_pixel;
+    parallel_for(backend, "composite_finish", count, [=] IRIS_CPU_GPU(long long i) {
+        const float* c = records + i * r;
+        finish_pixel({c[0], c[1], c[2], c[3]}, background, rgb + 3 * i);
+    });
+}
+
 }  // namespace
 
 struct ResidentCompositor::Buffers {
     explicit Buffers(Backend backend) : in(backend), gather(backend) {}
     Buffer<float> records, accumulated;
-    Buffer<uint8_t> flags, staging;
+    Buffer<uint8_t> flags, staging, finished;
     Buffer<Chunk> chunks;
     std::vector<PinnedBytes> out;
     PinnedBytes in, gather;
@@ -212,6 +221,15 @@ public:
         return reinterpret_cast<const float*>(b_.gather.data());
     }
 
+    const uint8_t* rgb8_on_host(engine::Region region, Vec3 background) {
+        const long long n = region.hi - region.lo;
+        b_.gather.reserve(size_t(n) * 3);
+        uint8_t* target = backend_ == Backend::cpu ? b_.gather.data() : grown(b_.finished, backend_, size_t(n) * 3);
+        finish_records(backend_, layout_, n, records_ + region.lo * layout_.floats_per_pixel, background, target);
+        if (backend_ != Backend::cpu) detail::copy(Backend::cpu, b_.gather.data(), backend_, target, size_t(n) * 3);
+        return b_.gather.data();
+    }
+
 private:
     Chunk* upload_chunks() {
         Chunk* chunks = grown(b_.chunks, backend_, chunks_host_.size());
@@ -222,7 +240,6 @@ private:
     // target[pixel - base] = target over the held message, for the message's pixels of `part`.
     void blend_received(engine::Region part, float* target, long long base) {
         const PixelLayout l = layout_;
-        const int r = l.floats_per_pixel;
         WireHeader header;
         auto runs = read_wire_runs(b_.in.data(), in_size_, l, part.lo, part.hi, header);
         const bool half = header.half;
@@ -266,6 +283,15 @@ LocalImage ResidentCompositor::composite(MPI_Comm comm, const ResidentImage& min
     if (mine.backend != backend_) throw Error("composite: the image lives in another backend's memory");
     ResidentStore store(backend_, *buffers_, mine, options);
     return engine::run(comm, store, mine.width, mine.height, order, options, stats);
+}
+
+std::vector<uint8_t> ResidentCompositor::composite_rgb8(MPI_Comm comm, const ResidentImage& mine, const std::vector<int>& order,
+                                                        const CompositeOptions& options, Vec3 background, CompositeStats* stats) {
+    if (mine.backend != backend_) throw Error("composite: the image lives in another backend's memory");
+    ResidentStore store(backend_, *buffers_, mine, options);
+    std::vector<uint8_t> rgb;
+    engine::run(comm, store, mine.width, mine.height, order, options, stats, &rgb, background);
+    return rgb;
 }
 
 }  // namespace iris

@@ -29,6 +29,9 @@ public:
     // image on the host of the display rank (all ranks with to_all), else an empty image.
     LocalImage composite(MPI_Comm comm, const ResidentImage& mine, const std::vector<int>& order,
                          const CompositeOptions& options, CompositeStats* stats = nullptr);
+    // As composite_rgb8() (compositor.h): the finishing runs as a kernel where the pixels lie.
+    std::vector<uint8_t> composite_rgb8(MPI_Comm comm, const ResidentImage& mine, const std::vector<int>& order,
+                                        const CompositeOptions& options, Vec3 background, CompositeStats* stats = nullptr);
 
     struct Buffers;
 

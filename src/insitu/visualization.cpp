@@ -16,10 +16,12 @@
 #include "composite/decomposition.h"
 #include "composite/resident.h"
 #include "core/error.h"
+#include "insitu/encoder.h"
 #include "insitu/steering.h"
 #include "net/image_codec.h"
 #include "net/payloads.h"
 #include "net/sim_link.h"
+#include "render/finish.h"
 #include "render/renderer.h"
 
 namespace iris::insitu {
@@ -71,6 +73,8 @@ public:
         options.add_text("insitu.name", "name of this simulation in the server's gallery", &vis_name_);
         options.add_text("insitu.scene", "scene document (JSON) to start with", &scene_file_);
         options.add_text("insitu.compositor", "direct-send, binary-swap, radix-k or auto", &compositor_);
+        options.add_text("insitu.wire", "pixels between ranks: float16 (half the bytes; ample for 8-bit frames) or float32",
+                         &wire_);
         options.add_integer("insitu.quality", "JPEG quality of streamed frames (1-100)", &quality_);
         options.add_text("insitu.trace", "folder for a per-rank log of the steering messages applied", &trace_dir_);
     }
@@ -87,6 +91,8 @@ public:
         if (quality_ < 1 || quality_ > 100) throw Error("--insitu.quality: must be in [1, 100]");
         if (vis_name_.empty()) vis_name_ = info_.scenario.empty() ? "iris-sim" : info_.scenario;
         composite_options_.strategy = parse_strategy(compositor_);
+        if (wire_ != "float16" && wire_ != "float32") throw Error("--insitu.wire '" + wire_ + "': expected float16 or float32");
+        composite_options_.format = wire_ == "float16" ? PixelFormat::float16 : PixelFormat::float32;
 
         // The compositor numbers bricks x fastest (composite/decomposition.h); the simulation's ranks
         // may be numbered otherwise, so a communicator ordered by brick is made for the frames.
@@ -132,6 +138,7 @@ public:
             o.port = uint16_t(server_port_);
             publish();
             link_ = std::make_unique<net::SimLink>(o, [this] { return introduction(); });
+            encoder_ = std::make_unique<FrameEncoder>(*link_);
         }
         return true;
     }
@@ -155,16 +162,22 @@ public:
         if (rank_ == 0 && link_) {
             finished_ = true;
             publish();
+            // The last frames go out before the finished state.
+            encoder_->close();
+            uint64_t encoded = encoder_->encoded(), skipped = encoder_->dropped();
+            double encode_ms = encoder_->encode_ms_total();
             link_->send(net::make_sim_state(sim_state()));
             link_->close(std::chrono::milliseconds(1000));
             if (frames_ > 0)
                 std::fprintf(stderr, "insitu: %llu frames, mean ms: render %.2f (slowest rank), composite %.2f, "
-                             "encode %.2f, frame %.2f\n", (unsigned long long)frames_, sum_.render_ms / frames_,
-                             sum_.composite_ms / frames_, sum_.encode_ms / frames_, sum_.total_ms / frames_);
-            if (link_->frames_dropped())
-                std::fprintf(stderr, "insitu: %llu frames dropped (slow or absent server)\n",
-                             (unsigned long long)link_->frames_dropped());
+                             "on the step %.2f; encode %.2f (own thread, %llu frames)\n", (unsigned long long)frames_,
+                             sum_.render_ms / frames_, sum_.composite_ms / frames_, sum_.total_ms / frames_,
+                             encoded ? encode_ms / double(encoded) : 0.0, (unsigned long long)encoded);
+            if (skipped || link_->frames_dropped())
+                std::fprintf(stderr, "insitu: frames dropped: %llu replaced before encoding, %llu by the link (slow or absent server)\n",
+                             (unsigned long long)skipped, (unsigned long long)link_->frames_dropped());
         }
+        encoder_.reset();
         link_.reset();
         if (trace_) std::fclose(trace_);
         trace_ = nullptr;
@@ -271,7 +284,24 @@ private:
         auto t1 = Clock::now();
         std::vector<int> order = visibility_order(grid_, decomposition_, make_camera_frame(scene.camera, mine.width, mine.height));
         CompositeStats stats;
-        LocalImage image = resident_->composite(comm_, mine, order, composite_options_, &stats);
+        // Alpha and iso frames are finished where each rank's final region lies (on the GPU for
+        // CUDA), so that 3 bytes a pixel travel to rank 0; mip is coloured after compositing.
+        std::vector<uint8_t> bytes;
+        if (scene.mode == Mode::mip) {
+            LocalImage image = resident_->composite(comm_, mine, order, composite_options_, &stats);
+            if (rank_ == 0) {
+                RgbImage rgb = finish_image(image, scene);
+                bytes.resize(rgb.pixels.size() * 3);
+#pragma omp parallel for schedule(static)
+                for (size_t i = 0; i < rgb.pixels.size(); ++i) {
+                    bytes[3 * i] = to_byte(rgb.pixels[i].x);
+                    bytes[3 * i + 1] = to_byte(rgb.pixels[i].y);
+                    bytes[3 * i + 2] = to_byte(rgb.pixels[i].z);
+                }
+            }
+        } else {
+            bytes = resident_->composite_rgb8(comm_, mine, order, composite_options_, scene.background, &stats);
+        }
         double composite_ms = ms_since(t1);
         data_fresh_ = view_changed_ = false;
         if (rank_ != 0) return;
@@ -279,43 +309,30 @@ private:
             link_->send(net::make_time_step(data_step_));
             last_step_sent_ = data_step_;
         }
+        // A preview goes out at its own size; clients scale it.
+        if (state_.png_writer) write_png(mine.width, mine.height, bytes);
 
-        auto t2 = Clock::now();
-        RgbImage rgb = finish_image(image, scene);  // a preview goes out at its own size; clients scale it
-        std::vector<uint8_t> bytes(size_t(rgb.width) * rgb.height * 3);
-#pragma omp parallel for schedule(static)
-        for (size_t i = 0; i < rgb.pixels.size(); ++i) {
-            Vec3 c = rgb.pixels[i];
-            bytes[3 * i] = uint8_t(std::lround(255.0f * clampf(c.x, 0.0f, 1.0f)));
-            bytes[3 * i + 1] = uint8_t(std::lround(255.0f * clampf(c.y, 0.0f, 1.0f)));
-            bytes[3 * i + 2] = uint8_t(std::lround(255.0f * clampf(c.z, 0.0f, 1.0f)));
-        }
-        bool requested = state_.image_request != 0;
-        std::string format = requested ? state_.image_request_format : state_.stream.format;
-        std::vector<uint8_t> encoded = format == "png" ? net::encode_png(bytes.data(), rgb.width, rgb.height)
-                                                       : net::encode_jpeg(bytes.data(), rgb.width, rgb.height, state_.stream.quality);
-        if (state_.png_writer) write_png(rgb.width, rgb.height, bytes);
-        double encode_ms = ms_since(t2);
-
-        net::ImageHeader h;
+        FrameEncoder::Frame f;
+        f.requested = state_.image_request != 0;
+        f.started = t0;
+        net::ImageHeader& h = f.header;
         h.step = data_step_;
         h.time_s = data_->time();
-        h.width = uint32_t(rgb.width);
-        h.height = uint32_t(rgb.height);
-        h.format = format;
+        h.width = uint32_t(mine.width);
+        h.height = uint32_t(mine.height);
+        h.format = f.requested ? state_.image_request_format : state_.stream.format;
         h.quality = state_.stream.quality;
         h.scale = scale;
         h.applied = link_->applied();
         h.request = state_.image_request;
-        h.timings = {render_ms, composite_ms, encode_ms, ms_since(t0)};
-        ++frames_;
-        sum_.render_ms += h.timings.render_ms;
-        sum_.composite_ms += h.timings.composite_ms;
-        sum_.encode_ms += h.timings.encode_ms;
-        sum_.total_ms += h.timings.total_ms;
-        h.bytes = encoded.size();
+        h.timings = {render_ms, composite_ms, 0, 0};
         h.dropped = link_->frames_dropped();
-        link_->send_frame(net::make_image(h, encoded));
+        f.rgb = std::move(bytes);
+        ++frames_;
+        sum_.render_ms += render_ms;
+        sum_.composite_ms += composite_ms;
+        sum_.total_ms += ms_since(t0);  // what the simulation waited for
+        encoder_->submit(std::move(f));
         state_.image_request = 0;
     }
 
@@ -401,7 +418,7 @@ private:
 
     // Options.
     long long period_ = 0, start_ = 0, server_port_ = 0, width_ = 1024, height_ = 768, quality_ = 85;
-    std::string server_ip_ = "127.0.0.1", vis_name_, scene_file_, compositor_ = "auto", trace_dir_;
+    std::string server_ip_ = "127.0.0.1", vis_name_, scene_file_, compositor_ = "auto", trace_dir_, wire_ = "float16";
     std::FILE* trace_ = nullptr;
     unsigned long long traced_ = 0;
 
@@ -419,6 +436,7 @@ private:
     std::map<std::string, Buffer<float>> scratch_;
     std::set<std::string> bound_;  // fields handed to the renderer for this step
     std::unique_ptr<net::SimLink> link_;
+    std::unique_ptr<FrameEncoder> encoder_;  // rank 0; before link_ in teardown
     uint64_t step_ = 0, data_step_ = 0, last_step_sent_ = ~uint64_t(0);
     bool data_fresh_ = false, view_changed_ = false, finished_ = false;
     unsigned long long frames_ = 0;

@@ -4,6 +4,7 @@
 //   mpirun -np 4 iris_mpi_tests 2 2 1  1 2 2
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include "composite/serial.h"
 #include "image_compare.h"
 #include "io/synthetic.h"
+#include "render/finish.h"
 
 using namespace iris;
 
@@ -165,6 +167,49 @@ void run_decomposition(Int3 bricks, Grid grid) {
             check(image.rgba.empty(), "a rank that is not the display rank gets no image");
         }
     }
+    // The finished 8-bit frame gathered instead of float records (alpha and iso): every byte within
+    // one step of the host's finish_image of the single-rank render, for both paths and to_all.
+    for (Mode mode : {Mode::alpha, Mode::iso}) {
+        scene.mode = mode;
+        scene.background = {0.1f, 0.2f, 0.35f};
+        load(set, required_guard(scene, options));
+        RgbImage finished = finish_image(whole_render(grid, scene, options), scene);
+        for (int variant = 0; variant < 4; ++variant) {
+            bool resident = variant >= 2;
+            CompositeOptions co;
+            co.strategy = variant % 2 ? Strategy::binary_swap : Strategy::direct_send;
+            co.to_all = variant == 3;
+            std::vector<uint8_t> rgb;
+            LocalImage shape = render_distributed(MPI_COMM_WORLD, set.renderer, grid, set.decomposition, scene, options,
+                                                  co, nullptr, resident ? &set.resident : nullptr, &rgb);
+            std::string what = std::string("rgb8 ") + mode_name(mode) + " " + strategy_name(co.strategy) +
+                               (resident ? " resident" : " host") + (co.to_all ? " to all" : "");
+            check(shape.width == scene.width && shape.height == scene.height, what + ": image size");
+            if (co.to_all || rank == 0) {
+                int worst = 0;
+                bool sized = rgb.size() == finished.pixels.size() * 3;
+                for (size_t i = 0; sized && i < finished.pixels.size(); ++i) {
+                    const Vec3 c = finished.pixels[i];
+                    const float channel[3] = {c.x, c.y, c.z};
+                    for (int k = 0; k < 3; ++k)
+                        worst = std::max(worst, std::abs(int(rgb[3 * i + k]) - int(to_byte(channel[k]))));
+                }
+                check(sized && worst <= 1, what + ": max byte difference " + std::to_string(worst));
+            } else {
+                check(rgb.empty(), what + ": a rank that is not the display rank gets no bytes");
+            }
+        }
+    }
+    scene.mode = Mode::mip;
+    std::vector<uint8_t> rgb;
+    bool refused = false;
+    try {
+        render_distributed(MPI_COMM_WORLD, set.renderer, grid, set.decomposition, scene, options, CompositeOptions{}, nullptr,
+                           nullptr, &rgb);
+    } catch (const Error&) {
+        refused = true;
+    }
+    check(refused, "rgb8 refuses mip (coloured after compositing)");
 }
 
 }  // namespace

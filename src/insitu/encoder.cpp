@@ -1,0 +1,84 @@
+#include "insitu/encoder.h"
+
+#include <algorithm>
+
+#include "net/image_codec.h"
+
+namespace iris::insitu {
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+}  // namespace
+
+FrameEncoder::FrameEncoder(net::SimLink& link) : link_(link), thread_([this] { run(); }) {}
+
+FrameEncoder::~FrameEncoder() { close(); }
+
+void FrameEncoder::close() {
+    {
+        std::lock_guard lock(mutex_);
+        stopping_ = true;
+    }
+    wake_.notify_one();
+    if (thread_.joinable()) thread_.join();
+}
+
+void FrameEncoder::submit(Frame frame) {
+    {
+        std::lock_guard lock(mutex_);
+        if (!frame.requested) {
+            auto stale = std::remove_if(waiting_.begin(), waiting_.end(), [](const Frame& f) { return !f.requested; });
+            dropped_ += uint64_t(waiting_.end() - stale);
+            waiting_.erase(stale, waiting_.end());
+        }
+        waiting_.push_back(std::move(frame));
+    }
+    wake_.notify_one();
+}
+
+uint64_t FrameEncoder::dropped() const {
+    std::lock_guard lock(mutex_);
+    return dropped_;
+}
+
+uint64_t FrameEncoder::encoded() const {
+    std::lock_guard lock(mutex_);
+    return encoded_;
+}
+
+double FrameEncoder::encode_ms_total() const {
+    std::lock_guard lock(mutex_);
+    return encode_ms_;
+}
+
+void FrameEncoder::run() {
+    for (;;) {
+        Frame frame;
+        uint64_t dropped = 0;
+        {
+            std::unique_lock lock(mutex_);
+            wake_.wait(lock, [this] { return stopping_ || !waiting_.empty(); });
+            if (waiting_.empty()) return;  // stopping, and everything handed over
+            frame = std::move(waiting_.front());
+            waiting_.pop_front();
+            dropped = dropped_;
+        }
+        auto t = std::chrono::steady_clock::now();
+        net::ImageHeader& h = frame.header;
+        std::vector<uint8_t> encoded = h.format == "png" ? net::encode_png(frame.rgb.data(), int(h.width), int(h.height))
+                                                         : net::encode_jpeg(frame.rgb.data(), int(h.width), int(h.height), h.quality);
+        double ms = ms_since(t);
+        h.timings.encode_ms = ms;
+        h.timings.total_ms = ms_since(frame.started);
+        h.bytes = encoded.size();
+        h.dropped += dropped;
+        link_.send_frame(net::make_image(h, encoded));
+        std::lock_guard lock(mutex_);
+        ++encoded_;
+        encode_ms_ += ms;
+    }
+}
+
+}  // namespace iris::insitu

@@ -61,7 +61,7 @@ public:
     }
     void receive(MPI_Comm comm, int source, int tag) { receive_message(comm, source, tag, message_); }
     void blend_received_into_records(engine::Region part) {
-        blend_behind(records_.layout, records_.at(part.lo), decoded(part), part.hi - part.lo);
+        blend_message_behind(message_, records_.layout, records_.at(part.lo), part.lo, part.hi);
     }
     void accumulate_begin(engine::Region keep) {
         accumulated_.resize(size_t(keep.hi - keep.lo) * records_.layout.floats_per_pixel);
@@ -71,7 +71,7 @@ public:
         blend_behind(records_.layout, accumulated_.data(), records_.at(keep.lo), keep.hi - keep.lo);
     }
     void accumulate_received(engine::Region keep) {
-        blend_behind(records_.layout, accumulated_.data(), decoded(keep), keep.hi - keep.lo);
+        blend_message_behind(message_, records_.layout, accumulated_.data(), keep.lo, keep.hi);
     }
     void accumulate_end(engine::Region keep) { std::copy(accumulated_.begin(), accumulated_.end(), records_.at(keep.lo)); }
     const float* records_on_host(engine::Region r) { return records_.at(r.lo); }
@@ -88,18 +88,11 @@ public:
     }
 
 private:
-    // The held message as dense records of `part`.
-    const float* decoded(engine::Region part) {
-        incoming_.resize(size_t(part.hi - part.lo) * records_.layout.floats_per_pixel);
-        fill_empty(records_.layout, incoming_.data(), part.hi - part.lo);
-        decode_pixels(message_, records_.layout, incoming_.data(), part.lo, part.hi);
-        return incoming_.data();
-    }
     PixelRecords records_;
     CompositeOptions options_;
     std::vector<std::vector<uint8_t>> outgoing_;
     std::vector<uint8_t> message_;
-    std::vector<float> accumulated_, incoming_;
+    std::vector<float> accumulated_;
     std::vector<uint8_t> finished_;
 };
 

@@ -167,20 +167,20 @@ std::vector<std::pair<int32_t, int32_t>> read_wire_runs(const uint8_t* message, 
     return runs;
 }
 
-void decode_pixels(const std::vector<uint8_t>& message, const PixelLayout& layout, float* records, long long lo,
-                   long long hi) {
+void blend_message_behind(const std::vector<uint8_t>& message, const PixelLayout& layout, float* records, long long lo,
+                          long long hi) {
     WireHeader h;
     auto runs = read_wire_runs(message.data(), message.size(), layout, lo, hi, h);
     const int r = layout.floats_per_pixel, bytes = wire_pixel_bytes(layout, h.half);
     const uint8_t* read = message.data() + sizeof(WireHeader) + runs.size() * 8;
     for (auto& run : runs) {
         float* d = records + size_t(run.first) * r;
-        if (!h.half) {
-            std::memcpy(d, read, size_t(run.second) * bytes);
-            read += size_t(run.second) * bytes;
-            continue;
+        for (long long i = 0; i < run.second; ++i, d += r, read += bytes) {
+            float back[5];
+            if (h.half) read_wire_pixel(layout, true, read, back);
+            else std::memcpy(back, read, size_t(r) * 4);
+            record_blend_behind(layout, d, back);
         }
-        for (long long i = 0; i < run.second; ++i, d += r, read += bytes) read_wire_pixel(layout, true, read, d);
     }
 }
 

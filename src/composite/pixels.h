@@ -94,10 +94,10 @@ LocalImage image_from_records(const PixelLayout& layout, int width, int height, 
 // the bytes in `stats`.
 void encode_pixels(const PixelLayout& layout, const float* records, long long lo, long long hi,
                    const CompositeOptions& options, std::vector<uint8_t>& out, CompositeStats& stats);
-// Writes a message's pixels into `records` (the records of [lo, hi)), which must hold the empty
-// pixel. Throws iris::Error if the message does not describe exactly that range.
-void decode_pixels(const std::vector<uint8_t>& message, const PixelLayout& layout, float* records, long long lo,
-                   long long hi);
+// records[i - lo] = records[i - lo] over the message's pixel i, for the message's active pixels
+// only (an empty pixel behind changes nothing): no dense copy of the part.
+void blend_message_behind(const std::vector<uint8_t>& message, const PixelLayout& layout, float* records, long long lo,
+                          long long hi);
 // Receives one message of unknown size from `source` with `tag`.
 void receive_message(MPI_Comm comm, int source, int tag, std::vector<uint8_t>& message);
 

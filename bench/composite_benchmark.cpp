@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/results.h"
 #include "composite/compositor.h"
 #include "composite/resident.h"
 #include "core/error.h"
@@ -46,13 +47,15 @@ LocalImage sub_image(int width, int height, int rank, int size, bool dense) {
 
 }  // namespace
 
-int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backend backend) {
+int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backend backend,
+                        const std::vector<std::pair<int, int>>& image_sizes) {
     int rank = 0, size = 1;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
     std::vector<int> order(size);
     for (int i = 0; i < size; ++i) order[i] = i;
-    const int sizes[][2] = {{1024, 1024}, {1600, 1200}, {1920, 1080}, {4096, 4096}};
+    std::vector<std::pair<int, int>> sizes = image_sizes;
+    if (sizes.empty()) sizes = {{1024, 1024}, {1600, 1200}, {1920, 1080}, {4096, 4096}};
     const Strategy strategies[] = {Strategy::direct_send, Strategy::binary_swap, Strategy::radix_k};
     if (rank == 0) {
         std::printf("# iris-bench composite: %d ranks, %s images, %s colour, %s, %d repeats (median, min, max of the slowest rank)\n",
@@ -62,8 +65,8 @@ int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backe
                     "sent_B/rank", "dense_B/rank", "2(1-1/p)WH16");
     }
     ResidentCompositor compositor(resident ? backend : Backend::cpu);
-    for (auto& wh : sizes) {
-        LocalImage image = sub_image(wh[0], wh[1], rank, size, dense);
+    for (auto [width, height] : sizes) {
+        LocalImage image = sub_image(width, height, rank, size, dense);
         Buffer<Vec4> rgba(resident ? backend : Backend::cpu, resident ? image.rgba.size() : 0);
         for (Strategy strategy : strategies) {
             CompositeOptions options;
@@ -94,15 +97,21 @@ int composite_benchmark(int repeats, bool dense, bool half, bool resident, Backe
             }
             long long sent[2] = {stats.bytes_sent, stats.bytes_dense};
             MPI_Allreduce(MPI_IN_PLACE, sent, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-            std::sort(times.begin(), times.end());
-            double theory = 2.0 * (1.0 - 1.0 / size) * wh[0] * wh[1] * 16;
+            Spread ms = spread(times);
+            double theory = 2.0 * (1.0 - 1.0 / size) * width * height * 16;
             if (rank == 0) {
                 char name[32];
-                std::snprintf(name, sizeof name, "%dx%d", wh[0], wh[1]);
+                std::snprintf(name, sizeof name, "%dx%d", width, height);
                 std::printf("%-12s %-10s %9.2f %9.2f %9.2f %14.0f %14.0f %14.0f\n", strategy_name(strategy), name,
-                            times[times.size() / 2], times.front(), times.back(), double(sent[0]) / size,
-                            double(sent[1]) / size, theory);
+                            ms.median, ms.low, ms.high, double(sent[0]) / size, double(sent[1]) / size, theory);
                 std::fflush(stdout);
+                write_result({{"part", "composite"}, {"ranks", size}, {"image", {width, height}},
+                              {"strategy", strategy_name(strategy)}, {"resident", resident},
+                              {"backend", resident ? backend_name(backend) : "cpu"},
+                              {"device", resident ? device_name(backend) : device_name(Backend::cpu)},
+                              {"sparse", !dense}, {"format", half ? "float16" : "float32"}, {"repeats", repeats},
+                              {"warmup", 2}, {"ms", to_json(ms)}, {"sent_bytes_per_rank", double(sent[0]) / size},
+                              {"dense_bytes_per_rank", double(sent[1]) / size}, {"theory_bytes_per_rank", theory}});
             }
         }
     }

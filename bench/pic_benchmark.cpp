@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "bench/results.h"
 #include "core/error.h"
 #include "sim/config.h"
 #include "sim/simulation.h"
@@ -61,20 +62,39 @@ int pic_benchmark(Backend backend, const std::string& which, int steps) {
         for (int n = 0; n < 3; ++n) s.step();
         synchronize(backend);
         s.set_timing(true);
-        for (int n = 0; n < steps; ++n) s.step();
-        sim::StepTimings t = s.timings();
+        // Per step, so that the spread is known: each phase's time of the slowest rank.
+        std::vector<double> particle_step(steps), field_step(steps);
+        for (int n = 0; n < steps; ++n) {
+            sim::StepTimings before = s.timings();
+            s.step();
+            particle_step[n] = s.timings().particles_ms - before.particles_ms;
+            field_step[n] = s.timings().fields_ms - before.fields_ms;
+        }
+        MPI_Allreduce(MPI_IN_PLACE, particle_step.data(), steps, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+        MPI_Allreduce(MPI_IN_PLACE, field_step.data(), steps, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
         double pushed = 0;
         for (auto& sp : s.species())
             if (sp->pushed()) pushed += double(sp->count());
         pushed = s.domain().sum(pushed);
-        double particle_ms = s.domain().max(t.particles_ms / double(t.steps));
-        double field_ms = s.domain().max(t.fields_ms / double(t.steps));
         double cells = double(c.cells.x) * c.cells.y * c.cells.z;
+        std::vector<double> ns(steps), cells_per_s(steps), total(steps);
+        for (int n = 0; n < steps; ++n) {
+            // ns per particle-step of one rank's share, as PIConGPU counts it (GPU time per particle).
+            ns[n] = particle_step[n] * 1e6 / pushed * size;
+            cells_per_s[n] = cells / (field_step[n] * 1e-3);
+            total[n] = particle_step[n] + field_step[n];
+        }
+        Spread ns_spread = spread(ns), cells_spread = spread(cells_per_s), step_spread = spread(total);
         if (rank == 0) {
             char grid[32];
             std::snprintf(grid, sizeof grid, "%dx%dx%d", c.cells.x, c.cells.y, c.cells.z);
             std::printf("%-10s %-14s %13.0f %5d %14.4f %14.4g %12.3f\n", load.name, grid, pushed, load.ppc,
-                        particle_ms * 1e6 / pushed * size, cells / (field_ms * 1e-3), particle_ms + field_ms);
+                        ns_spread.median, cells_spread.median, step_spread.median);
+            write_result({{"part", "pic"}, {"load", load.name}, {"grid", {c.cells.x, c.cells.y, c.cells.z}},
+                          {"particles", pushed}, {"ppc", load.ppc}, {"ranks", size}, {"backend", backend_name(backend)},
+                          {"device", device_name(backend)}, {"repeats", steps}, {"warmup", 3},
+                          {"ns_per_particle_step", to_json(ns_spread)}, {"field_cells_per_s", to_json(cells_spread)},
+                          {"step_ms", to_json(step_spread)}});
         }
     }
     return 0;

@@ -11,10 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "bench/results.h"
+#include "bench/workload.h"
 #include "core/camera.h"
 #include "core/error.h"
 #include "io/synthetic.h"
-#include "render/raycast.h"
 #include "render/renderer.h"
 
 namespace iris {
@@ -39,42 +40,6 @@ struct Result {
     std::string sampling;
 };
 
-// The thesis's view: an oblique bird's-eye view that fills the screen with the volume (the worst
-// case: almost every ray crosses it). The corners reach well past the border so that the box covers (nearly) all of it.
-CameraSpec filling_camera(Grid grid, int width, int height) {
-    CameraSpec c = default_camera(grid, width, height);
-    return framing_camera(grid, c.position - c.focus, c.up, width, height, 1.7f, c.fov_y_deg);
-}
-
-std::string source_json(char name, bool sparse) {
-    // J: nearest reconstruction (the thesis's J-field source), E: trilinear (its E-field source).
-    // Red-Green with the default opacity curve, as in chapter 7.
-    std::string tf = sparse ? R"({"colormap": "red-green", "opacity": {"points": [[0, 0], [0.3, 0], [1, 0.5]]}})"
-                            : R"({"colormap": "red-green"})";
-    if (name == 'J')
-        return R"({"name": "J", "expression": "length", "interpolation": "nearest", "transfer_function": )" + tf + "}";
-    return R"({"name": "E", "expression": "length", "interpolation": "trilinear", "transfer_function": )" + tf + "}";
-}
-
-double count_samples(const Scene& scene, Grid grid) {
-    // Samples per ray = the clipped interval over the step, for every pixel (host, same geometry code).
-    RenderParams p;
-    p.camera = make_camera_frame(scene.camera, scene.width, scene.height);
-    p.grid = grid;
-    p.clip_cells = {scene.clip.min * to_vec3(grid.cells), scene.clip.max * to_vec3(grid.cells)};
-    double dt = scene.step * min_component(grid.spacing), total = 0;
-    for (int y = 0; y < scene.height; ++y)
-        for (int x = 0; x < scene.width; ++x) {
-            Ray ray = camera_ray(p.camera, x, y);
-            Vec3 e_origin = (ray.origin - grid.origin) / grid.spacing;
-            Vec3 e_direction = ray.direction / grid.spacing;
-            Vec3 inverse{1 / e_direction.x, 1 / e_direction.y, 1 / e_direction.z};
-            Interval i = clipped_interval(p, e_origin, inverse, ray);
-            if (i.t_far > i.t_near) total += (i.t_far - i.t_near) / dt;
-        }
-    return total;
-}
-
 Result run(Backend backend, const Workload& w, int repeats) {
     Grid grid{w.grid, {1, 1, 1}, {0, 0, 0}};
     Renderer renderer(backend);
@@ -94,16 +59,7 @@ Result run(Backend backend, const Workload& w, int repeats) {
         view.stride_z = 3LL * w.grid.x * w.grid.y;
         renderer.set_field(std::string(1, f), view);
     }
-    std::string list;
-    for (size_t i = 0; i < w.sources.size(); ++i)
-        if (w.sources[i] != '+') list += (list.empty() ? "" : ",") + source_json(w.sources[i], w.sparse);
-    Scene scene = parse_scene("{\"sources\": [" + list + "]}");
-    if (w.sources == "E+E") scene.sources[1].interpolation = Interpolation::trilinear;
-    scene.width = w.width;
-    scene.height = w.height;
-    scene.weight_a = 0.5f;
-    scene.camera = filling_camera(grid, w.width, w.height);
-    scene.camera_set = true;
+    Scene scene = wake_scene(w.sources, grid, w.width, w.height, w.sparse);
     scene.sampling = w.sampling;
     scene.empty_space_skipping = w.skipping;
     RenderOptions options;
@@ -115,11 +71,11 @@ Result run(Backend backend, const Workload& w, int repeats) {
         renderer.render(scene, options);
         ms.push_back(renderer.timings().raycast_ms);
     }
-    std::sort(ms.begin(), ms.end());
+    Spread s = spread(ms);
     Result r;
-    r.median = ms[ms.size() / 2];
-    r.low = ms.front();
-    r.high = ms.back();
+    r.median = s.median;
+    r.low = s.low;
+    r.high = s.high;
     Scene counted = scene;
     counted.width = std::max(1, scene.width / w.preview);
     counted.height = std::max(1, scene.height / w.preview);
@@ -132,7 +88,7 @@ Result run(Backend backend, const Workload& w, int repeats) {
 }  // namespace
 
 int render_benchmark(Backend backend, const std::string& which, int repeats, const std::string& sampling_name,
-                     bool compare_options) {
+                     bool compare_options, bool quick) {
     Sampling sampling = Sampling::automatic;
     if (sampling_name == "direct") sampling = Sampling::direct;
     else if (sampling_name == "derived") sampling = Sampling::derived;
@@ -145,17 +101,26 @@ int render_benchmark(Backend backend, const std::string& which, int repeats, con
     };
     bool all = which == "all";
     if (which == "smoke") add("smoke", {32, 64, 32}, 128, 96, "J+E");
+    // --quick: the same tables at sizes a CI machine's CPU renders in a second (shape, not figures).
     if (all || which == "7.1") {
-        int sizes[][2] = {{512, 512}, {1024, 1024}, {1280, 1024}, {1600, 1200}, {1920, 1200}, {2560, 1600}, {3840, 2160}};
-        for (auto& s : sizes) add("7.1", {64, 128, 128}, s[0], s[1], "J");
-        for (auto& s : sizes) add("7.1", {64, 128, 128}, s[0], s[1], "E");
+        std::vector<std::pair<int, int>> sizes = {{512, 512}, {1024, 1024}, {1280, 1024}, {1600, 1200},
+                                                  {1920, 1200}, {2560, 1600}, {3840, 2160}};
+        Int3 brick{64, 128, 128};
+        if (quick) {
+            sizes = {{64, 64}, {128, 128}, {160, 120}};
+            brick = {16, 32, 32};
+        }
+        for (auto& s : sizes) add("7.1", brick, s.first, s.second, "J");
+        for (auto& s : sizes) add("7.1", brick, s.first, s.second, "E");
     }
     if (all || which == "7.2") {
-        Int3 grids[] = {{256, 256, 256}, {256, 512, 256}, {256, 1024, 256}, {512, 1024, 256}};
-        for (Int3 g : grids) add("7.2", g, 512, 512, "J+E");
+        std::vector<Int3> grids = {{256, 256, 256}, {256, 512, 256}, {256, 1024, 256}, {512, 1024, 256}};
+        if (quick) grids = {{16, 16, 16}, {16, 32, 16}, {16, 64, 16}, {32, 64, 16}};
+        for (Int3 g : grids) add("7.2", g, quick ? 64 : 512, quick ? 64 : 512, "J+E");
     }
     if (all || which == "target") {
-        add("target", {256, 1024, 256}, 1920, 1080, "E+E");
+        if (quick) add("target", {16, 64, 16}, 96, 54, "E+E");
+        else add("target", {256, 1024, 256}, 1920, 1080, "E+E");
         if (compare_options) {
             Workload target = list.back();
             // Progressive refinement's preview frames, no register cap, and empty-space skipping on
@@ -206,6 +171,12 @@ int render_benchmark(Backend backend, const std::string& which, int repeats, con
                     w.sources.c_str(), r.sampling.c_str(), r.median, r.low, r.high, r.samples / r.median * 1e-6,
                     r.samples * texels_per_sample / r.median * 1e-6);
         std::fflush(stdout);
+        write_result({{"part", "render"}, {"table", w.table}, {"grid", {w.grid.x, w.grid.y, w.grid.z}},
+                      {"image", {w.width, w.height}}, {"sources", w.sources}, {"sampling", r.sampling},
+                      {"backend", backend_name(backend)}, {"device", device_name(backend)}, {"repeats", repeats},
+                      {"warmup", 3}, {"ms", {{"median", r.median}, {"min", r.low}, {"max", r.high}, {"n", repeats}}},
+                      {"samples", r.samples}, {"texels_per_sample", texels_per_sample}, {"preview", w.preview},
+                      {"blocks_per_sm", w.blocks_per_sm}, {"skipping", w.skipping}, {"sparse", w.sparse}});
     }
     return 0;
 }

@@ -3,9 +3,15 @@
 #   scripts/gpu.sh build        here: configure with nvcc for sm_90, build into .gpu/build, bundle the
 #                               libraries and the OpenMPI runtime, and pack it all into
 #                               .gpu-carry/bundle.tar.gz (the folder to name in the device's carry)
-#   scripts/gpu.sh run [TASKS]  there: unpack, then the tasks: tests (ctest -L gpu), 7.1 7.2 target
-#                               (iris-bench render), composite, insitu, pic (default: all of them)
-# Logs go to $OUT (the device tool's folder that comes back) or ./gpu-logs.
+#   scripts/gpu.sh run [TASKS]  there: unpack, then the tasks: tests (ctest -L gpu) and the parts of
+#                               scripts/bench-all.sh: 7.1 7.2 target (all: the three), 7.3, composite
+#                               (7.4), pic, insitu (the plugin's overhead and the latency), weak,
+#                               ceilings; report: every part not yet measured on this machine, then
+#                               the report (about 6 of the 10 minutes a device call may take: give
+#                               it a call of its own); fresh: forget earlier parts (default: tests)
+# Logs go to $OUT (the device tool's folder that comes back) or ./gpu-logs; the parts stay in
+# .gpu/report between calls to a warm machine (so a report can be finished over several calls) and
+# are copied, with PERFORMANCE-report.md and its figures, to $OUT/report.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -21,7 +27,9 @@ build)
   # device code, so that everything fits the 64 MiB a call may carry.
   mkdir -p .gpu-carry
   files=$(cd .gpu/build && find . -name 'CTestTestfile.cmake' -o -name 'CMakeCache.txt' -o -name '*.sh' -o -name '*.json' | sed 's|^\./|.gpu/build/|')
-  tar -czf .gpu-carry/bundle.tar.gz $binaries $files .gpu/lib .gpu/mpi
+  # The commit the binaries are built from, for the report (the device's tree may be another checkout).
+  git describe --always --dirty > .gpu/build/commit.txt 2> /dev/null || echo unknown > .gpu/build/commit.txt
+  tar -czf .gpu-carry/bundle.tar.gz $binaries $files .gpu/build/commit.txt .gpu/lib .gpu/mpi
   du -sh .gpu-carry/bundle.tar.gz
   ;;
 run)
@@ -36,62 +44,35 @@ run)
   built_at=$(grep -m1 'CMAKE_HOME_DIRECTORY' .gpu/build/CMakeCache.txt | cut -d= -f2)
   if [ "$built_at" != "$here" ] && [ ! -e "$built_at" ]; then mkdir -p "$(dirname "$built_at")"; ln -s "$here" "$built_at"; fi
   status=0
-  bench=.gpu/build/apps/iris-bench
   shift
-  for task in ${@:-tests 7.1 7.2 target composite insitu pic}; do
-    echo "== $task"
+  parts=() whole=0
+  for task in ${@:-tests}; do
     case "$task" in
     tests)
+      echo "== tests"
       (cd "$built_at/.gpu/build" && ctest -L gpu --output-on-failure -V) > "$logs/ctest-gpu.log" 2>&1 || status=$?
       grep -E "GpuMatchesCpu|max \|gpu|tests passed|tests failed|Failed|FAILED|PASSED|Skipped|\[  FAILED|passed, " "$logs/ctest-gpu.log" | head -60 ;;
-    7.1|7.2|target|all)
-      $bench render --set "$task" --repeat 20 --options-too | tee -a "$logs/bench-render.log" ;;
-    composite)
-      # 8 ranks sharing the one GPU: the resident path (blending kernels, pinned staging) and the host path.
-      for how in --resident ""; do
-        mpirun -np 8 $bench composite --repeat 10 $how | tee -a "$logs/bench-composite.log"
-      done ;;
-    insitu)
-      # The plugin's cost: iris-sim's step rate with a frame every step (1024x1024, to a real server on
-      # loopback) against none; then the command-to-frame latency at 512^2, 1024^2 and 1920x1080
-      # (iris-client latency: camera commands one after another while the simulation is paused).
-      .gpu/build/apps/iris-server --sim-port 0 --http-port 0 --token gpu > "$logs/server.log" 2>&1 &
-      server=$!
-      sleep 1
-      port=$(awk '/^sim-port/ {print $2}' "$logs/server.log")
-      http=$(awk '/^http-port/ {print $2}' "$logs/server.log")
-      sim() {
-        mpirun -np 2 .gpu/build/apps/iris-sim --scenario lwfa -d 1 2 1 -g 128 512 128 --backend cuda --progress 1000 \
-          --insitu.serverport "$port" --insitu.imagewidth "$1" --insitu.imageheight "$2" "${@:3}"
-      }
-      for period in 0 1; do
-        t0=$(date +%s.%N)
-        sim 1024 1024 -s 300 --insitu.period $period --insitu.name "steps$period" > "$logs/sim-period-$period.log" 2>&1 || true
-        t1=$(date +%s.%N)
-        echo "insitu.period $period: 300 steps in $(awk "BEGIN {print $t1 - $t0}") s; $(grep 'steps/s\|insitu:' "$logs/sim-period-$period.log" | tail -2 | tr '\n' ' ')" |
-          tee -a "$logs/insitu.log"
-      done
-      for size in "512 512" "1024 1024" "1920 1080"; do
-        set -- $size
-        sim "$1" "$2" -s 1000000 --insitu.period 1 --insitu.name "latency$1x$2" > "$logs/sim-$1x$2.log" 2>&1 &
-        simpid=$!
-        client=".gpu/build/apps/iris-client --server http://127.0.0.1:$http --token gpu"
-        for _ in $(seq 150); do $client list 2> /dev/null | grep -q "^latency$1x$2 .* running" && break; sleep 0.2; done
-        $client --sim "latency$1x$2" send SimPause > /dev/null || true
-        $client --sim "latency$1x$2" latency --count 50 2>&1 | sed "s/^/$1x$2 paused: /" | tee -a "$logs/insitu.log" || true
-        kill $simpid; wait $simpid 2> /dev/null || true
-      done
-      kill $server ;;
-    pic)
-      $bench pic 2>&1 | tee -a "$logs/bench-pic.log" || true ;;
-    *)
-      echo "unknown task $task" ;;
+    7.1|7.2|target|7.3|pic|weak|ceilings) parts+=("$task") ;;
+    all) parts+=(7.1 7.2 target) ;;
+    composite) parts+=(7.4) ;;
+    insitu) parts+=(insitu latency) ;;
+    report) whole=1 ;;
+    fresh) rm -rf .gpu/report ;;
+    *) echo "unknown task $task (expected tests, 7.1, 7.2, target, all, 7.3, composite, pic, insitu, weak, ceilings, report, fresh)"; status=2 ;;
     esac
   done
+  # One implementation of every measurement: scripts/bench-all.sh, here on the bundle's binaries.
+  if [ "$whole" = 1 ] || [ ${#parts[@]} -gt 0 ]; then
+    only=()
+    if [ "$whole" = 0 ]; then only=(--only "$(IFS=,; echo "${parts[*]}")"); fi
+    scripts/bench-all.sh --build .gpu/build "${only[@]}" .gpu/report || status=$?
+    mkdir -p "$logs/report"
+    cp -r .gpu/report/. "$logs/report/" 2> /dev/null || true
+  fi
   exit $status
   ;;
 *)
-  echo "usage: scripts/gpu.sh build | run [tests 7.1 7.2 target composite insitu pic]" >&2
+  echo "usage: scripts/gpu.sh build | run [tests 7.1 7.2 target all 7.3 composite pic insitu weak ceilings report fresh]" >&2
   exit 2
   ;;
 esac

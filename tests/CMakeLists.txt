@@ -37,6 +37,7 @@ add_subdirectory(cli)
 add_subdirectory(server)
 add_subdirectory(insitu)
 add_subdirectory(e2e)
+add_subdirectory(bench)
 
 # The simulation (issue 4): unit and physics validation on one rank; charge conservation and the
 # decomposition comparison under real mpirun with 8 ranks. The gpu-labelled runs repeat them on

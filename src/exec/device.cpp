@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <thread>
 
 #if defined(IRIS_HAVE_CUDA)
 #include <cuda_runtime.h>
@@ -72,6 +74,39 @@ std::pair<size_t, size_t> memory_info(Backend backend) {
 #endif
     size_t page = size_t(sysconf(_SC_PAGESIZE));
     return {size_t(sysconf(_SC_AVPHYS_PAGES)) * page, size_t(sysconf(_SC_PHYS_PAGES)) * page};
+}
+
+DeviceInfo device_info(Backend backend) {
+    DeviceInfo info;
+#if defined(IRIS_HAVE_CUDA)
+    if (backend == Backend::cuda) {
+        int device = 0, value = 0;
+        IRIS_CUDA_CHECK(cudaGetDevice(&device));
+        cudaDeviceProp properties{};
+        IRIS_CUDA_CHECK(cudaGetDeviceProperties(&properties, device));
+        info.name = properties.name;
+        info.multiprocessors = properties.multiProcessorCount;
+        info.memory_bytes = properties.totalGlobalMem;
+        // Clocks are attributes since CUDA 13 (no longer fields of cudaDeviceProp); kHz.
+        if (cudaDeviceGetAttribute(&value, cudaDevAttrClockRate, device) == cudaSuccess) info.clock_mhz = value * 1e-3;
+        if (cudaDeviceGetAttribute(&value, cudaDevAttrMemoryClockRate, device) == cudaSuccess)
+            info.memory_clock_mhz = value * 1e-3;
+        if (cudaDeviceGetAttribute(&value, cudaDevAttrGlobalMemoryBusWidth, device) == cudaSuccess)
+            info.memory_bus_bits = value;
+        return info;
+    }
+#endif
+    (void)backend;
+    std::ifstream cpuinfo("/proc/cpuinfo");
+    for (std::string line; std::getline(cpuinfo, line);)
+        if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) {
+            info.name = line.substr(line.find(':') + 2);
+            break;
+        }
+    if (info.name.empty()) info.name = "unknown CPU";
+    info.multiprocessors = int(std::thread::hardware_concurrency());
+    info.memory_bytes = memory_info(Backend::cpu).second;
+    return info;
 }
 
 void synchronize(Backend backend) {

@@ -21,6 +21,17 @@ std::string device_name(Backend backend);
 const char* backend_name(Backend backend);
 // "cpu" or "cuda"; throws iris::Error otherwise or when CUDA is asked for and absent.
 Backend parse_backend(const std::string& text);
+// What a backend's hardware ceilings are computed from (docs/PERFORMANCE.md's floors): the
+// multiprocessors and peak clocks of a GPU, or the CPU's model and hardware threads.
+struct DeviceInfo {
+    std::string name;            // "NVIDIA H100 80GB HBM3", or the CPU's model name
+    int multiprocessors = 0;     // SMs, or hardware threads for the CPU
+    double clock_mhz = 0;        // peak SM clock (0 where unknown)
+    double memory_clock_mhz = 0; // peak memory clock (0 where unknown)
+    int memory_bus_bits = 0;
+    size_t memory_bytes = 0;
+};
+DeviceInfo device_info(Backend backend);
 // Free and total device memory in bytes (host memory figures for the CPU backend).
 std::pair<size_t, size_t> memory_info(Backend backend);
 // Waits for all work on the backend (no-op on the CPU, whose kernels are synchronous).

@@ -206,6 +206,7 @@ SimConfig parse_command_line(const std::vector<std::string>& args, OptionRegistr
             c.openpmd_period = integer();
             if (c.openpmd_period < 0) throw Error("--openPMD.period: must not be negative");
         } else if (flag == "--progress") c.progress_seconds = number();
+        else if (flag == "--step-times") c.step_times_file = value();
         else if (flag == "--quiet") c.quiet = true;
         else if (flag == "--output") c.output_dir = value();
         else {
@@ -289,6 +290,7 @@ A 3D electromagnetic particle-in-cell simulation (Yee FDTD, Boris, Esirkepov), S
   --plasma.start M --plasma.ramp M   lwfa: vacuum then a linear ramp up to --density
   --backend cpu|cuda     --diag FILE.csv --diag.period N   energies and the Gauss-law residual
   --openPMD.period N --openPMD.file NAME    --progress SECONDS (stderr)   --quiet   --output DIR
+  --step-times FILE.csv  rank 0 writes step,sim_ms,plugins_ms for every step (scripts/bench-all.sh)
 )";
     if (!plugin_options.options().empty()) {
         s << "plugin options:\n";

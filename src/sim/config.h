@@ -59,6 +59,7 @@ struct SimConfig {
     std::string openpmd_file;
     long long openpmd_period = 0;
     double progress_seconds = 5.0;
+    std::string step_times_file;  // rank 0 writes step,sim_ms,plugins_ms per step (benchmarks)
     bool quiet = false;
     std::string output_dir = ".";
     bool help = false;

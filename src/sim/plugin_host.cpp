@@ -1,7 +1,9 @@
 #include "sim/plugin_host.h"
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "core/error.h"
@@ -86,6 +88,15 @@ int run_simulation(const std::vector<std::string>& args, const std::vector<Plugi
     if (!config.diag_file.empty()) log = std::make_unique<EnergyLog>(config.diag_file, sim, config.diag_period);
     Progress progress(config.progress_seconds, config.steps, rank == 0 && !config.quiet);
 
+    // Benchmarks read the simulation's and the plugins' share of every step from this file.
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> step_times(nullptr, std::fclose);
+    if (!config.step_times_file.empty() && rank == 0) {
+        step_times.reset(std::fopen(config.step_times_file.c_str(), "w"));
+        if (!step_times) throw Error("--step-times: cannot write '" + config.step_times_file + "'");
+        std::fputs("step,sim_ms,plugins_ms\n", step_times.get());
+    }
+    using Clock = std::chrono::steady_clock;
+    auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     std::vector<Plugin*> loaded;
     for (auto& p : plugins)
         if (p->load(data)) loaded.push_back(p.get());
@@ -96,16 +107,24 @@ int run_simulation(const std::vector<std::string>& args, const std::vector<Plugi
         bool running = hold_while_asked(loaded, sim.step_index(), sim.domain().comm());
         const std::string openpmd_pattern = openpmd_file_pattern(config.output_dir, config.openpmd_file.empty() ? "simData" : config.openpmd_file);
         for (long long n = 0; running && n < config.steps; ++n) {
+            auto t0 = Clock::now();
             sim.step();
+            if (step_times) synchronize(config.backend);  // the step's kernels, not only their launches
+            auto t1 = Clock::now();
             uint64_t step = sim.step_index();
             if (log && log->due(step)) log->write(sim);
             if (config.openpmd_period > 0 && step % uint64_t(config.openpmd_period) == 0)
                 write_mesh_brick(sim.domain().comm(), openpmd_pattern, collect_mesh_brick(sim));
+            auto t2 = Clock::now();
             for (Plugin* p : loaded) {
                 uint64_t period = p->period(), start = p->start();
                 if (period > 0 && step >= start && (step - start) % period == 0) p->notify(step);
             }
             running = hold_while_asked(loaded, step, sim.domain().comm()) && !stop_requested(sim.domain().comm());
+            if (step_times) {
+                std::fprintf(step_times.get(), "%llu,%.4f,%.4f\n", (unsigned long long)step, ms(t0, t1), ms(t2, Clock::now()));
+                std::fflush(step_times.get());
+            }
             progress.update(step);
             if (!running && rank == 0) std::fprintf(stderr, "iris-sim: stopped by a signal after step %llu\n", (unsigned long long)step);
         }

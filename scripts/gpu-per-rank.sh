@@ -1,0 +1,12 @@
+#!/bin/bash
+# Under mpirun, gives each rank one of the host's G GPUs (its local rank modulo G) and runs the
+# command, so that ranks stop sharing device 0 (scripts/bench-all.sh --gpus G):
+#   mpirun -np P scripts/gpu-per-rank.sh G COMMAND ARGS...
+case "${1:-}" in
+''|*[!0-9]*|0) echo "gpu-per-rank.sh: the first argument must be the number of GPUs (a positive integer), not '${1:-}'" >&2; exit 2 ;;
+esac
+gpus=$1
+shift
+local_rank=${OMPI_COMM_WORLD_LOCAL_RANK:-${MPI_LOCALRANKID:-${SLURM_LOCALID:-0}}}
+export CUDA_VISIBLE_DEVICES=$((local_rank % gpus))
+exec "$@"

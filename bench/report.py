@@ -80,7 +80,9 @@ def num(v, digits=3):
 
 
 def rate(samples_per_s):
-    """Samples per second in G or M, whichever reads."""
+    """Samples per second in T, G or M, whichever reads."""
+    if samples_per_s >= 1e12:
+        return "%.2f T" % (samples_per_s * 1e-12)
     if samples_per_s >= 1e9:
         return "%.1f G" % (samples_per_s * 1e-9)
     return "%.3g M" % (samples_per_s * 1e-6)
@@ -260,7 +262,7 @@ class Report:
                     "%d repetitions" % r0["repeats"], "image size (megapixels)", "ms per frame", series,
                     xscale="log", yscale="log")
         # Analysis.
-        notes = []
+        notes, shares = [], []
         largest = max(by, key=lambda wh: wh[0] * wh[1])
         for source in ("J", "E"):
             rs = [r for r in rows if r["sources"] == source]
@@ -274,10 +276,14 @@ class Report:
             passes = self.passes(big["sampling"], source)
             if self.texture_rate() and passes:
                 share = per_s * passes / self.texture_rate()
+                shares.append(share)
                 text += (", %.0f %% of the texture units' rate (%d passes per sample: volume %s + table)" %
                          (100 * share, passes, "point" if source == "J" else "trilinear"))
                 floor = big["samples"] * passes / self.texture_rate() * 1e3
-                text += "; the texture floor for this frame is %.2f ms, at half the rate it would take %.2f ms" % (floor, 2 * floor)
+                text += "; the texture floor for this frame is %.2f ms" % floor
+                if share < 0.5:
+                    text += (", and reaching half the units' rate would bring it from %.2f to %.2f ms" %
+                             (big["ms"]["median"], 2 * floor))
             notes.append(text + ".")
         j, e = by[largest].get("J"), by[largest].get("E")
         if j and e:
@@ -287,14 +293,20 @@ class Report:
                    "both read the same derived copy; trilinear adds seven loads per sample, mostly from cache")
             notes.append("E costs %.2f× J at %s (the thesis: 3.6× at 1600×1200, 4.9× at 512×512): %s." %
                          (ratio, size_text(largest), why))
-        if self.texture_rate() and notes:
+        if self.texture_rate() and notes and self.ceilings.get("device_copy_gbs"):
             volume_mb = rows[0]["grid"][0] * rows[0]["grid"][1] * rows[0]["grid"][2] * 4e-6
-            if self.ceilings.get("device_copy_gbs"):
-                notes.append("The scalar volume is %.1f MB: read once per frame it takes %.3f ms of device memory bandwidth "
-                             "(%.0f GB/s measured), so DRAM does not bound it; with the texture units also far from busy, "
-                             "what bounds the kernel is the latency of its dependent fetches (volume, then table) per "
-                             "sample pair." % (volume_mb, volume_mb * 1e-3 / self.ceilings["device_copy_gbs"] * 1e3,
-                                               self.ceilings["device_copy_gbs"]))
+            busiest = max(shares, default=0)
+            if busiest < 0.4:
+                bound = ("with the texture units also far from busy (at most %.0f %%), what bounds the kernel is the "
+                         "latency of its dependent fetches (volume, then table) per sample pair" % (100 * busiest))
+            elif busiest < 0.75:
+                bound = "the texture units are partly busy (%.0f %%): fetch latency and the units' rate share the bound" % (100 * busiest)
+            else:
+                bound = "the texture units are near their rate (%.0f %%): the kernel is texture-bound" % (100 * busiest)
+            notes.append("The scalar volume is %.1f MB: read once per frame it takes %.2g ms at the measured %.0f GB/s of "
+                         "device memory, so DRAM does not bound it; %s." %
+                         (volume_mb, volume_mb * 1e-3 / self.ceilings["device_copy_gbs"] * 1e3,
+                          self.ceilings["device_copy_gbs"], bound))
         elif notes:
             notes.append("CPU backend: no texture units; the derived copy is sampled in software on %s threads." %
                          self.ceilings.get("cpu_threads", "the"))
@@ -524,14 +536,18 @@ class Report:
         notes = []
         if bytes_rows:
             worst = max(bytes_rows, key=lambda r: float(r[3]))
-            notes.append("Sparse runs send %s MB per rank at %s and %s ranks against %s MB for the dense bound: "
-                         "the bytes are not what limits it." % (worst[4], worst[0], worst[1], worst[6]))
+            notes.append("Sparse runs send %s MB per rank at %s and %s ranks, against %s MB for the bound 2(1−1/p)·W·H·16." %
+                         (worst[4], worst[0], worst[1], worst[6]))
             ratios = [float(r[8].rstrip("×")) for r in bytes_rows if r[8] != "–"]
-            if ratios:
-                notes.append("Measured time is %.0f–%.0f× the bandwidth floor: the per-round synchronisation (read-backs "
-                             "of the active-chunk flags, a copy per part) and the ranks' contention for one device and "
-                             "the host's cores dominate, not MPI or PCIe bandwidth. One stream per peer with "
-                             "asynchronous copies would bring it toward the floor." % (min(ratios), max(ratios)))
+            if ratios and min(ratios) > 3:
+                notes.append("Measured time is %.0f–%.0f× the bandwidth floor, so bandwidth (MPI%s) does not bound it; "
+                             "what does, by docs/PERFORMANCE.md's analysis, is the per-round synchronisation (a read-back "
+                             "of the active-chunk flags and a copy per part)%s. One stream per peer with asynchronous "
+                             "copies would bring it toward the floor." %
+                             (min(ratios), max(ratios), ", PCIe" if self.ceilings.get("backend") == "cuda" else "",
+                              " and the ranks' contention for the one device" if self.ceilings.get("backend") == "cuda" else ""))
+            elif ratios:
+                notes.append("Measured time is %.1f–%.1f× the bandwidth floor: the bytes bound it." % (min(ratios), max(ratios)))
         for image in images:
             pts = sorted((ranks, min((r["ms"]["median"] for (s, res), r in c.items() if res), default=None))
                          for (im, ranks), c in cells.items() if im == image)
@@ -648,17 +664,17 @@ class Report:
 
     # Weak scaling ------------------------------------------------------------------------------------------
     def composite_round_cost(self):
-        """ms per compositing round on this host: the slope of the resident binary-swap time against
-        log2(ranks) at the smallest image of table 7.4."""
-        rows = [r for r in self.rows("composite") if r["resident"] and r["strategy"] == "binary-swap"]
+        """ms of one compositing round: resident binary-swap at 2 ranks (one round, the least contention
+        for the shared device) at the weak-scaling image or the nearest of table 7.4, less its bytes at
+        the measured MPI bandwidth. An upper bound for one GPU per rank."""
+        rows = [r for r in self.rows("composite") if r["resident"] and r["strategy"] == "binary-swap" and r["ranks"] == 2]
         if not rows:
             return None
-        image = min({tuple(r["image"]) for r in rows}, key=lambda wh: wh[0] * wh[1])
-        rows = [r for r in rows if tuple(r["image"]) == image]
-        if len(rows) < 2:
-            return None
-        a, b = fit_line([math.log2(r["ranks"]) for r in rows], [r["ms"]["median"] for r in rows])
-        return max(b, 0.0), image
+        weak = self.rows("weak")
+        pixels = weak[0]["image"][0] * weak[0]["image"][1] if weak else 1024 * 1024
+        r = min(rows, key=lambda r: abs(math.log(r["image"][0] * r["image"][1] / pixels)))
+        wire = r["sent_bytes_per_rank"] / (self.ceilings["mpi_gbs"] * 1e9) * 1e3 if self.ceilings.get("mpi_gbs") else 0
+        return max(r["ms"]["median"] - wire, 0.0), tuple(r["image"])
 
     def section_weak(self):
         self.add("## Weak scaling of the whole loop\n")
@@ -721,8 +737,8 @@ class Report:
                                    "%.0f %%" % (100 * vis / sim) if sim else "–"])
             self.add("Model for P GPUs, one brick each (what stays flat: the simulation's step, %.1f ms, and a brick's "
                      "ray casting, ≤ %.1f ms since the image is fixed and each brick covers less of it, and rank 0's "
-                     "encoding, %.1f ms; what grows: binary-swap's log2 P rounds at %.2f ms each (fitted from table 7.4's "
-                     "resident binary-swap%s), and the bytes per rank, at most 2(1−1/P)·W·H·16 exchanged plus (1−1/P)·W·H·16 "
+                     "encoding, %.1f ms; what grows: binary-swap's log2 P rounds at %.2f ms each (table 7.4's resident "
+                     "binary-swap with 2 ranks%s, less its bytes: an upper bound), and the bytes per rank, at most 2(1−1/P)·W·H·16 exchanged plus (1−1/P)·W·H·16 "
                      "gathered to rank 0, over %.0f GB/s of network per GPU, an assumption):\n" %
                      (sim1, render1, encode, r_ms, (" at %s" % size_text(round_cost[1])) if round_cost else ": not measured",
                       NETWORK_GBS))

@@ -64,6 +64,9 @@ class Axis:
         decades = range(math.floor(math.log10(self.lo)), math.ceil(math.log10(self.hi)) + 1)
         ticks = [m * 10.0 ** d for d in decades for m in (1, 2, 5)]
         ticks = [v for v in ticks if self.lo <= v <= self.hi]
+        if len(ticks) < 3:  # a narrow range: every integer multiple
+            ticks = [m * 10.0 ** d for d in decades for m in range(1, 10)]
+            ticks = [v for v in ticks if self.lo <= v <= self.hi]
         if len(ticks) > 9:
             ticks = [v for v in ticks if abs(math.log10(v) - round(math.log10(v))) < 1e-9]
         return ticks

@@ -27,10 +27,16 @@ std::string source_json(char name, bool sparse) {
 }  // namespace
 
 Scene wake_scene(const std::string& sources, Grid grid, int width, int height, bool sparse) {
-    std::string list;
+    std::string text = R"({"sources": [)";
+    bool first = true;
     for (char c : sources)
-        if (c != '+') list += (list.empty() ? "" : ",") + source_json(c, sparse);
-    Scene scene = parse_scene("{\"sources\": [" + list + "]}");
+        if (c != '+') {
+            if (!first) text += ",";
+            text += source_json(c, sparse);
+            first = false;
+        }
+    text += "]}";
+    Scene scene = parse_scene(text);
     if (sources == "E+E") scene.sources[1].interpolation = Interpolation::trilinear;
     scene.width = width;
     scene.height = height;

@@ -22,8 +22,9 @@
 # --build DIR: where the binaries are (default build/; scripts/gpu.sh passes .gpu/build).
 # --gpus G: the ranks of every mpirun take one of G GPUs each (scripts/gpu-per-rank.sh); default:
 # all share device 0.
-# The full run takes about 6 minutes on one H100 (16 cores); the report alone can be rewritten
-# from results.jsonl with: python3 bench/report.py OUTDIR/results.jsonl OUTDIR
+# The full run should take 4 to 6 minutes on one H100 with 16 cores (an estimate from the parts'
+# earlier timings). The report is rewritten after every part; alone, from the records:
+#   python3 bench/report.py OUTDIR/results.jsonl OUTDIR
 set -uo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 usage() {
@@ -198,7 +199,8 @@ part_weak() {
   start_server weak || return
   for p in $weak_ranks; do
     sim_command 150 "$p" "${weak_brick[0]}" $((weak_brick[1] * p)) "${weak_brick[2]}" "${weak_image[@]}"
-    "${sim[@]}" -s "$weak_steps" \
+    # Plasma from the first cell, so that every rank's brick holds the same particles.
+    "${sim[@]}" -s "$weak_steps" --plasma.start 0 --plasma.ramp 0 \
       --insitu.period 1 --insitu.name "weak$p" --step-times "$out/logs/weak-$p.csv" > "$out/logs/weak-$p-sim.log" 2>&1 ||
       { status=1; break; }
     record steps "$out/logs/weak-$p.csv" --skip "$warm_steps" --part weak --log "$out/logs/weak-$p-sim.log" \
@@ -232,6 +234,11 @@ run_part() {
 }
 
 # Nothing started here outlives the script.
+write_report() {
+  for part in $all_parts; do [ -f "$out/parts/$part.jsonl" ] && cat "$out/parts/$part.jsonl"; done > "$out/results.jsonl"
+  python3 "$here/bench/report.py" "$out/results.jsonl" "$out"
+}
+
 trap 'stop_server; for job in $(jobs -p); do kill "$job" 2> /dev/null; done' EXIT
 failed=""
 for part in $all_parts; do
@@ -242,8 +249,9 @@ for part in $all_parts; do
     continue
   fi
   run_part "$part" || failed="$failed $part"
+  # After every part, so that a run cut short still leaves its report of what it measured.
+  write_report > /dev/null 2>&1
 done
-for part in $all_parts; do [ -f "$out/parts/$part.jsonl" ] && cat "$out/parts/$part.jsonl"; done > "$out/results.jsonl"
-python3 "$here/bench/report.py" "$out/results.jsonl" "$out" || exit 1
+write_report || exit 1
 echo "report: $out/PERFORMANCE-report.md"
 [ -z "$failed" ] || { echo "failed parts:$failed" >&2; exit 1; }

@@ -7,11 +7,12 @@
 #                               scripts/bench-all.sh: 7.1 7.2 target (all: the three), 7.3, composite
 #                               (7.4), pic, insitu (the plugin's overhead and the latency), weak,
 #                               ceilings; report: every part not yet measured on this machine, then
-#                               the report (about 6 of the 10 minutes a device call may take: give
-#                               it a call of its own); fresh: forget earlier parts (default: tests)
-# Logs go to $OUT (the device tool's folder that comes back) or ./gpu-logs; the parts stay in
-# .gpu/report between calls to a warm machine (so a report can be finished over several calls) and
-# are copied, with PERFORMANCE-report.md and its figures, to $OUT/report.
+#                               the report (an estimated 4-6 of the 10 minutes a device call may
+#                               take: give it a call of its own); fresh: forget earlier parts
+#                               (default: tests)
+# Logs go to $OUT (the device tool's folder that comes back) or ./gpu-logs; bench-all's parts, its
+# PERFORMANCE-report.md and figures to $OUT/report, and they stay in .gpu/report between calls to a
+# warm machine (so a report can be finished over several calls).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -65,9 +66,12 @@ run)
   if [ "$whole" = 1 ] || [ ${#parts[@]} -gt 0 ]; then
     only=()
     if [ "$whole" = 0 ]; then only=(--only "$(IFS=,; echo "${parts[*]}")"); fi
-    scripts/bench-all.sh --build .gpu/build "${only[@]}" .gpu/report || status=$?
-    mkdir -p "$logs/report"
-    cp -r .gpu/report/. "$logs/report/" 2> /dev/null || true
+    # Measured straight into $OUT, so that a call cut short still returns the parts it finished;
+    # earlier calls' parts come from .gpu/report and go back there.
+    mkdir -p "$logs/report" .gpu/report
+    cp -r .gpu/report/. "$logs/report/"
+    scripts/bench-all.sh --build .gpu/build "${only[@]}" "$logs/report" || status=$?
+    rm -rf .gpu/report && cp -r "$logs/report" .gpu/report
   fi
   exit $status
   ;;

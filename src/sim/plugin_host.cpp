@@ -80,6 +80,19 @@ int run_simulation(const std::vector<std::string>& args, const std::vector<Plugi
     finish_config(config, size);
     if (config.openpmd_period > 0 && !openpmd_available())
         throw Error("--openPMD.period: this build has no openPMD writer (src/io/openpmd)");
+    // Benchmarks read the simulation's and the plugins' share of every step from this file (rank 0's);
+    // all ranks learn whether it opened, so that a bad path is one line before anything runs.
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> step_times(nullptr, std::fclose);
+    if (!config.step_times_file.empty()) {
+        int opened = 1;
+        if (rank == 0) {
+            step_times.reset(std::fopen(config.step_times_file.c_str(), "w"));
+            opened = step_times != nullptr;
+        }
+        MPI_Bcast(&opened, 1, MPI_INT, 0, comm);
+        if (!opened) throw Error("--step-times: cannot write '" + config.step_times_file + "'");
+        if (step_times) std::fputs("step,sim_ms,plugins_ms\n", step_times.get());
+    }
     if (configured) *configured = true;
 
     Simulation sim(config, comm);
@@ -88,13 +101,6 @@ int run_simulation(const std::vector<std::string>& args, const std::vector<Plugi
     if (!config.diag_file.empty()) log = std::make_unique<EnergyLog>(config.diag_file, sim, config.diag_period);
     Progress progress(config.progress_seconds, config.steps, rank == 0 && !config.quiet);
 
-    // Benchmarks read the simulation's and the plugins' share of every step from this file.
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> step_times(nullptr, std::fclose);
-    if (!config.step_times_file.empty() && rank == 0) {
-        step_times.reset(std::fopen(config.step_times_file.c_str(), "w"));
-        if (!step_times) throw Error("--step-times: cannot write '" + config.step_times_file + "'");
-        std::fputs("step,sim_ms,plugins_ms\n", step_times.get());
-    }
     using Clock = std::chrono::steady_clock;
     auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     std::vector<Plugin*> loaded;

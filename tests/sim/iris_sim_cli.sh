@@ -26,6 +26,7 @@ bad "unknown scenario" --scenario plasma
 bad "needs a value" --density
 bad "moving window needs a non-periodic y" -m
 bad "8 ranks, but MPI runs 1" -d 2 2 2
+bad "--step-times: cannot write" --step-times "$dir/no/such/folder/t.csv" -g 8 8 8 -s 1
 
 if "$sim" -g 8 8 8 --ppc 1 -s 4 --diag "$dir/e.csv" --diag.period 2 --quiet; then
   head -1 "$dir/e.csv" | grep -q "^step,time_s,energy_E_J,energy_B_J,energy_kinetic_J,energy_total_J" && pass || fail "CSV columns: $(head -1 "$dir/e.csv")"
@@ -42,7 +43,14 @@ PY
 else
   fail "small run"
 fi
-"$mpiexec" --oversubscribe -np 2 "$sim" -d 2 1 1 -g 8 8 8 --ppc 1 -s 3 --quiet && pass || fail "two ranks"
+"$mpiexec" --oversubscribe -np 2 "$sim" -d 2 1 1 -g 8 8 8 --ppc 1 -s 3 --quiet --step-times "$dir/t.csv" && pass || fail "two ranks"
+# --step-times: a header and one row of positive times per step (rank 0 only writes).
+python3 - "$dir/t.csv" <<'PY' && pass || fail "--step-times: $(cat "$dir/t.csv")"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert [int(r["step"]) for r in rows] == [1, 2, 3], rows
+assert all(float(r["sim_ms"]) > 0 and float(r["plugins_ms"]) >= 0 for r in rows), rows
+PY
 "$sim" --scenario lwfa -g 8 64 8 -m --absorber.cells 4 --plasma.start 1e-6 --plasma.ramp 0 -s 80 --quiet && pass || fail "lwfa with moving window"
 
 echo "iris-sim cli: $passed passed, $failures failed"

@@ -150,7 +150,10 @@ class Report:
 
     def provenance(self, part, repeats=None):
         m = self.meta.get(part, {})
-        text = "%s · %s · commit %s" % (m.get("card", "unknown card"), m.get("date", "unknown date"), m.get("commit", "?"))
+        card = m.get("card", "unknown card")
+        if isinstance(m.get("gpus"), int) and m["gpus"] > 1:
+            card += " × %d (one per rank)" % m["gpus"]
+        text = "%s · %s · commit %s" % (card, m.get("date", "unknown date"), m.get("commit", "?"))
         if repeats:
             text += " · " + repeats
         return text

@@ -32,7 +32,7 @@ build/apps/iris-server --sim-port "$sim_port" --http-port "$http_port" --token "
 pids+=($!)
 sleep 0.5
 read -r w h <<< "$size"
-mpirun --oversubscribe -np "$ranks" build/apps/iris-sim --scenario lwfa -d 1 "$ranks" 1 -g $grid -m -s 1000000 \
+mpirun --oversubscribe --bind-to none -np "$ranks" build/apps/iris-sim --scenario lwfa -d 1 "$ranks" 1 -g $grid -m -s 1000000 \
   --backend "$backend" --progress 10 --output "${IRIS_OUTPUT:-demo-output}" \
   --insitu.period 1 --insitu.serverport "$sim_port" --insitu.name lwfa \
   --insitu.imagewidth "$w" --insitu.imageheight "$h" &

@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
-targets="${*:-scene expression transfer_function paraview raw pfm openpmd}"  # openpmd_hdf5: by hand only (docs/SECURITY.md)
+targets="${*:-scene expression transfer_function paraview raw pfm openpmd framing payloads client_messages steering}"  # openpmd_hdf5: by hand only (docs/SECURITY.md)
 build=build-fuzz
 mkdir -p "$build"
 CC=clang CXX=clang++ cmake -S . -B "$build" -DIRIS_FUZZ=ON -DIRIS_ENABLE_CUDA=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -26,6 +26,9 @@ for t in $targets; do
   export ASAN_OPTIONS="" LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp"
   case "$t" in
     scene | expression | transfer_function | paraview) options="$options -dict=fuzz/json.dict" ;;
+    client_messages | steering)
+      cat fuzz/json.dict fuzz/messages.dict > "$build/$t.dict"
+      options="$options -dict=$build/$t.dict" ;;
     # libhdf5 sizes its metadata cache from the file: a malformed file makes it ask for hundreds of
     # GB, which the real malloc refuses and libhdf5 reports as an error. Let the sanitizer's
     # allocator refuse it the same way instead of counting it as a crash (libFuzzer then

@@ -12,10 +12,12 @@ cd ..
 # (default 20; 0 skips), then the CPU suite under ASan + UBSan (IRIS_SANITIZE=0 skips, =all keeps
 # the whole compositing rank sweep: by default 1, 3 and 4 ranks, which reach every strategy's code,
 # folding included; the other counts add minutes under ASan, not paths; likewise the long physics
-# validations, whose kernels sim_unit, sim_thermal and sim_mpi_8 run too).
+# validations, whose kernels sim_unit, sim_thermal and sim_mpi_8 run too), then the threaded parts
+# under ThreadSanitizer (IRIS_TSAN=0 skips).
 if [ "${IRIS_FUZZ_SECONDS:-20}" != 0 ]; then scripts/fuzz.sh "${IRIS_FUZZ_SECONDS:-20}"; fi
 case "${IRIS_SANITIZE:-1}" in
   0) ;;
   all) scripts/sanitize.sh ;;
   *) scripts/sanitize.sh -E 'mpi_composite_[2568]$|sim_(langmuir|weibel|khi|vacuum)$' ;;
 esac
+if [ "${IRIS_TSAN:-1}" != 0 ]; then scripts/tsan.sh; fi

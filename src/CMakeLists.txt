@@ -44,7 +44,7 @@ target_link_libraries(iris_sim PUBLIC iris_exec iris_io MPI::MPI_CXX)
 
 # The visualization server: Boost.Asio/Beast (header-only), no MPI, no CUDA.
 find_package(Boost 1.74 REQUIRED)
-add_library(iris_server STATIC server/registry.cpp server/simulation.cpp server/sessions.cpp server/server.cpp
+add_library(iris_server STATIC server/registry.cpp server/requests.cpp server/simulation.cpp server/sessions.cpp server/server.cpp
   server/client.cpp)
 target_link_libraries(iris_server PUBLIC iris_net Boost::boost Threads::Threads)
 target_compile_definitions(iris_server PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)

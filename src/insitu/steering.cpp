@@ -38,6 +38,11 @@ Applied update_scene(ViewState& state, const std::string& update, const std::vec
         result.error = "SceneUpdate: sources: a scene needs one or two sources";
         return result;
     }
+    // The scene allows larger images for iris-render; a frame on the link is at most ImageSize's limit.
+    if (next.width > int(net::kMaxImageSide) || next.height > int(net::kMaxImageSide)) {
+        result.error = "SceneUpdate: image: a streamed frame is at most " + std::to_string(net::kMaxImageSide) + " pixels a side";
+        return result;
+    }
     result.scene_changed = scene_to_json(next) != scene_to_json(state.scene);
     state.scene = std::move(next);
     return result;

@@ -45,9 +45,9 @@ FrameDecoder::Result FrameDecoder::next() {
     if (available < kHeaderBytes) return r;
     const uint8_t* head = pending_.data() + consumed_;
     uint32_t id = get_u32(head), length = get_u32(head + 4);
-    if (length > payload_limit(id)) {
+    if (length > limit(id)) {
         fatal_error_ = message_name(id) + ": length " + std::to_string(length) + " is over the limit of " +
-                       std::to_string(payload_limit(id)) + " bytes";
+                       std::to_string(limit(id)) + " bytes";
         pending_.clear();
         consumed_ = 0;
         r.status = Status::fatal;

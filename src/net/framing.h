@@ -39,11 +39,17 @@ public:
     Result next();
     // Bytes buffered but not yet handed out (at most one payload plus what follows it).
     size_t buffered() const { return pending_.size() - consumed_; }
+    // A ceiling below the protocol's limits: a payload over min(max, payload_limit(id)) is fatal.
+    // The server holds a connection that has not named itself to small messages (so that
+    // unknown peers cannot make it buffer images), and the simulation takes no image at all.
+    void set_limit(uint32_t max) { limit_ = max; }
+    uint32_t limit(uint32_t id) const { return payload_limit(id) < limit_ ? payload_limit(id) : limit_; }
 
 private:
     std::vector<uint8_t> pending_;
     size_t consumed_ = 0;
     std::string fatal_error_;
+    uint32_t limit_ = kMaxImagePayload;
 };
 
 }  // namespace iris::net

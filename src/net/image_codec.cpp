@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "net/message.h"
 
 namespace iris::net {
 
@@ -84,7 +85,8 @@ RgbImage decode_rgb(std::span<const uint8_t> encoded) {
         p.version = PNG_IMAGE_VERSION;
         if (!png_image_begin_read_from_memory(&p, encoded.data(), encoded.size())) throw Error(std::string("decode PNG: ") + p.message);
         p.format = PNG_FORMAT_RGB;
-        if (p.width > 65535 || p.height > 65535) {
+        // No frame is larger (ImageSize); a header claiming more would make a tiny file allocate gigabytes.
+        if (p.width > kMaxImageSide || p.height > kMaxImageSide) {
             png_image_free(&p);
             throw Error("decode PNG: image too large");
         }
@@ -100,7 +102,7 @@ RgbImage decode_rgb(std::span<const uint8_t> encoded) {
         if (tjDecompressHeader3(codec.handle, encoded.data(), (unsigned long)encoded.size(), &image.width, &image.height,
                                 &subsampling, &colorspace) != 0)
             throw Error(std::string("decode JPEG: ") + tjGetErrorStr2(codec.handle));
-        if (image.width > 65535 || image.height > 65535) throw Error("decode JPEG: image too large");
+        if (image.width > int(kMaxImageSide) || image.height > int(kMaxImageSide)) throw Error("decode JPEG: image too large");
         image.rgb.resize(size_t(image.width) * size_t(image.height) * 3);
         if (tjDecompress2(codec.handle, encoded.data(), (unsigned long)encoded.size(), image.rgb.data(), image.width, 0,
                           image.height, TJPF_RGB, TJFLAG_FASTDCT) != 0)

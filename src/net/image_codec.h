@@ -18,8 +18,8 @@ struct RgbImage {
     std::vector<uint8_t> rgb;  // width*height*3
 };
 
-// A JPEG or PNG file (told apart by its first bytes) as RGB8. Throws iris::Error when the bytes
-// are neither or are damaged.
+// A JPEG or PNG file (told apart by its first bytes) as RGB8, at most 8192 pixels a side (the
+// largest frame). Throws iris::Error when the bytes are neither, are damaged or claim more.
 RgbImage decode_rgb(std::span<const uint8_t> encoded);
 
 }  // namespace iris::net

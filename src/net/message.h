@@ -67,9 +67,16 @@ struct Message {
     std::vector<uint8_t> payload;
 };
 
+// Whether text is valid UTF-8 (no overlong forms, no surrogates).
+bool is_utf8(std::string_view text);
+// `text` made one line of valid UTF-8 of at most kMaxStringBytes: control characters become
+// spaces and invalid bytes '?'. Error lines often quote what a peer sent (a key, a type); they go
+// to logs, to the other side and into JSON, none of which may be broken by it.
+std::string one_line(std::string_view text);
+
 // What is wrong with a message from outside, as one line. The connection may go on.
 struct ProtocolError : iris::Error {
-    explicit ProtocolError(const std::string& what) : iris::Error(what) {}
+    explicit ProtocolError(const std::string& what) : iris::Error(one_line(what)) {}
 };
 
 bool is_known(uint32_t id);

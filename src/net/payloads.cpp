@@ -148,34 +148,6 @@ bool encoded_size(std::span<const uint8_t> bytes, const std::string& format, int
 
 }  // namespace
 
-bool is_utf8(std::string_view text) {
-    size_t i = 0, n = text.size();
-    auto byte = [&](size_t k) { return uint8_t(text[k]); };
-    while (i < n) {
-        uint8_t c = byte(i);
-        if (c < 0x80) {
-            ++i;
-            continue;
-        }
-        int extra;
-        uint32_t cp;
-        if ((c & 0xe0) == 0xc0) extra = 1, cp = c & 0x1f;
-        else if ((c & 0xf0) == 0xe0) extra = 2, cp = c & 0x0f;
-        else if ((c & 0xf8) == 0xf0) extra = 3, cp = c & 0x07;
-        else return false;
-        if (i + size_t(extra) >= n) return false;  // the sequence runs past the end
-        for (int k = 1; k <= extra; ++k) {
-            uint8_t d = byte(i + k);
-            if ((d & 0xc0) != 0x80) return false;
-            cp = cp << 6 | (d & 0x3f);
-        }
-        static const uint32_t smallest[4] = {0, 0x80, 0x800, 0x10000};
-        if (cp < smallest[extra] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return false;
-        i += size_t(extra) + 1;
-    }
-    return true;
-}
-
 json parse_json_object(std::string_view text, const std::string& what) {
     if (!nesting_within(text, 64)) throw ProtocolError(what + ": JSON nested deeper than 64 levels");
     json j = json::parse(text.begin(), text.end(), nullptr, false);
@@ -204,11 +176,7 @@ Message make_time_step(uint64_t step) {
 Message make_text(MessageId id, std::string_view text) { return with_payload(id, std::vector<uint8_t>(text.begin(), text.end())); }
 
 Message make_error(std::string_view line) {
-    std::string text(line.substr(0, kMaxStringBytes));
-    // A cut must not split a UTF-8 sequence; control characters would break "one line".
-    while (!text.empty() && !is_utf8(text)) text.pop_back();
-    for (char& c : text)
-        if (uint8_t(c) < 0x20) c = ' ';
+    std::string text = one_line(line);
     if (text.empty()) text = "error";
     return make_text(MessageId::Error, text);
 }

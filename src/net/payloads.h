@@ -126,7 +126,4 @@ nlohmann::json parse_json_object(std::string_view text, const std::string& what)
 // as JSON here and against the current scene where that is known). Throws ProtocolError.
 void validate(const Message& m, Sender from);
 
-// Whether text is valid UTF-8 (no overlong forms, no surrogates).
-bool is_utf8(std::string_view text);
-
 }  // namespace iris::net

@@ -121,6 +121,7 @@ std::vector<SimLink::Received> SimLink::poll() {
     {
         std::lock_guard lock(mutex_);
         taken.swap(inbox_);
+        inbox_bytes_ = 0;
         for (Inbound& in : taken) {
             if (in.connection == connection_) applied_ = in.seq;
             if (in.valid) out.push_back({std::move(in.message), in.seq});
@@ -207,6 +208,7 @@ bool SimLink::connect_once() {
     socket_ = fd;
     received_seq_ = 0;
     decoder_ = FrameDecoder();
+    decoder_.set_limit(kMaxPayload);  // the server sends no images
     // Messages sent while the introduction is being gathered are kept and go out after it: the
     // caller sends after every change, so the last of them is never older than the snapshot.
     // The callback runs without the link's lock, so it may take the caller's locks.
@@ -289,6 +291,7 @@ bool SimLink::read_some() {
                 // Never answer an Error with an Error: two broken peers would echo forever.
                 if (!in.valid && in.message.id != MessageId::Error) queue_locked(make_error(problem), false);
                 if (!in.valid) last_error_ = "from the server: " + problem;
+                inbox_bytes_ += in.message.payload.size();
                 inbox_.push_back(std::move(in));
             }
             if (closing_message) {
@@ -297,7 +300,7 @@ bool SimLink::read_some() {
             }
         }
         std::lock_guard lock(mutex_);
-        if (inbox_.size() >= options_.inbox_limit) return true;
+        if (inbox_full_locked()) return true;
     }
     return true;
 }
@@ -345,7 +348,7 @@ void SimLink::run() {
             std::lock_guard lock(mutex_);
             closing = closing_;
             deadline = close_deadline_;
-            inbox_full = inbox_.size() >= options_.inbox_limit;
+            inbox_full = inbox_full_locked();
             have_output = have_current_ || !messages_.empty() || !frames_.empty();
         }
         if (closing && (socket_ < 0 || !have_output || std::chrono::steady_clock::now() >= deadline)) break;

@@ -41,6 +41,7 @@ public:
         size_t frame_queue = 3;       // frames waiting to be sent
         size_t message_queue = 4096;  // other messages waiting to be sent
         size_t inbox_limit = 65536;   // received messages not yet polled; beyond it reading pauses
+        size_t inbox_bytes = 64u << 20;  // and their payload bytes (what one poll hands over stays bounded)
         std::chrono::milliseconds retry_min{100}, retry_max{5000};
     };
     // The introduction, asked for on the link's own thread after every connect: it must be safe
@@ -98,6 +99,7 @@ private:
     void disconnect(const std::string& why);
     bool read_some();
     bool write_some();
+    bool inbox_full_locked() const { return inbox_.size() >= options_.inbox_limit || inbox_bytes_ >= options_.inbox_bytes; }
     void wake();
     void queue_locked(Message message, bool frame);
     void set_error(const std::string& why);
@@ -108,6 +110,7 @@ private:
     mutable std::mutex mutex_;
     std::deque<Outgoing> messages_, frames_;   // guarded by mutex_
     std::deque<Inbound> inbox_;                // guarded by mutex_
+    size_t inbox_bytes_ = 0;                   // guarded by mutex_: payload bytes in inbox_
     uint64_t applied_ = 0;                     // guarded by mutex_
     uint64_t connection_ = 0;                  // guarded by mutex_: the current connection's number
     std::string last_error_;                   // guarded by mutex_

@@ -9,8 +9,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "net/json_messages.h"
 #include "net/payloads.h"
+#include "server/requests.h"
 
 namespace iris::server {
 
@@ -270,30 +270,13 @@ void ViewerSession::reply_error(const std::string& line) {
 
 void ViewerSession::handle(const std::string& text) {
     try {
-        json j = net::parse_json_object(text, "message");
-        if (!j.contains("type") || !j["type"].is_string()) throw net::ProtocolError("message: \"type\" must name a message");
-        const std::string type = j["type"].get<std::string>();
-        if (type == "Quality") {
-            const json& v = j.contains("value") ? j["value"] : json();
-            if (!v.is_object() || !v.contains("quality") || !v["quality"].is_number_integer() || v["quality"].get<int64_t>() < 1 ||
-                v["quality"].get<int64_t>() > 100)
-                throw net::ProtocolError("Quality: value must be {\"quality\": 1…100, \"adaptive\": true|false}");
-            for (auto it = v.begin(); it != v.end(); ++it)
-                if (it.key() != "quality" && it.key() != "adaptive") throw net::ProtocolError("Quality: unknown key \"" + it.key() + "\"");
-            bool adaptive = true;
-            if (v.contains("adaptive")) {
-                if (!v["adaptive"].is_boolean()) throw net::ProtocolError("Quality: \"adaptive\" must be true or false");
-                adaptive = v["adaptive"].get<bool>();
-            }
-            return simulation_->set_quality(shared_from_this(), int(v["quality"].get<int64_t>()), adaptive);
+        ClientRequest r = parse_client_request(text);
+        switch (r.kind) {
+        case ClientRequest::Kind::quality: return simulation_->set_quality(shared_from_this(), r.quality, r.adaptive);
+        case ClientRequest::Kind::request_image: return simulation_->request_image(shared_from_this(), r.format);
+        case ClientRequest::Kind::steer: return simulation_->steer(shared_from_this(), std::move(r.message));
+        case ClientRequest::Kind::ignore: return;
         }
-        net::Message m = net::message_from_json(j);
-        if (m.id == MessageId::Error) return;  // a client's report needs no answer; answering could echo
-        if (m.id == MessageId::RequestImage)
-            return simulation_->request_image(shared_from_this(), net::decode_image_request(m).format);
-        if (!net::may_send(net::Sender::server, m.id) || m.id == MessageId::StreamSettings || m.id == MessageId::CloseConnection)
-            throw net::ProtocolError(type + ": not a message a client may send");
-        simulation_->steer(shared_from_this(), std::move(m));
     } catch (const net::ProtocolError& e) {
         reply_error(e.what());
     }

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "net/json_messages.h"
+#include "server/requests.h"
 
 namespace iris::server {
 
@@ -35,6 +36,7 @@ Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& s
       preview_timer_(strand_),
       introduction_timer_(strand_),
       quality_(settings.quality) {
+    decoder_.set_limit(net::kMaxPayload);  // until VisName: nobody's images are buffered
     boost::system::error_code ec;
     auto remote = socket_.remote_endpoint(ec);
     peer_ = ec ? "?" : remote.address().to_string() + ":" + std::to_string(remote.port());
@@ -186,6 +188,7 @@ void Simulation::introduce(const net::Message& m) {
         return;
     }
     name_ = name;
+    decoder_.set_limit(net::kMaxImagePayload);
     update_summary();
     log("connected from " + peer_);
     send_stream_settings(false);
@@ -351,15 +354,11 @@ void Simulation::steer(std::shared_ptr<Viewer> viewer, net::Message m) {
         const std::string type = net::message_name(m.id);
         if (self->finished_ || self->name_.empty()) return self->send_to(viewer, error_json(type + ": the simulation is not connected"));
         if (!viewer->may_steer()) return self->send_to(viewer, error_json(type + ": steering needs the token"));
-        if (m.id == MessageId::SceneUpdate) {
-            // The scene's own rules (SPEC §5), against the simulation's current scene: a bad key
-            // is refused here and never reaches the simulation.
-            Scene copy = self->scene_;
-            try {
-                apply_scene_update(copy, std::string(m.payload.begin(), m.payload.end()));
-            } catch (const iris::Error& e) {
-                return self->send_to(viewer, error_json(std::string("SceneUpdate: ") + e.what()));
-            }
+        // A bad scene key is refused here and never reaches the simulation.
+        try {
+            check_against_scene(self->scene_, m);
+        } catch (const net::ProtocolError& e) {
+            return self->send_to(viewer, error_json(e.what()));
         }
         if (self->outgoing_bytes_ > kMaxQueuedBytes)
             return self->send_to(viewer, error_json(type + ": the simulation is not keeping up; not sent"));

@@ -80,6 +80,9 @@ TEST(Steering, BadMessagesChangeNothing) {
     EXPECT_NE(a.error.find("rho"), std::string::npos);
     a = apply_message(s, net::make_table(MessageId::TransferFunctionB, {{0, 0, 0, 0}, {1, 1, 1, 1}}), kSources);
     EXPECT_FALSE(a.error.empty()) << "no source B yet";
+    // iris-render takes up to 16384 a side; a streamed frame stays within ImageSize's 8192.
+    a = apply_message(s, net::make_json_text(MessageId::SceneUpdate, R"({"image": {"width": 16384, "height": 64}})"), kSources);
+    EXPECT_NE(a.error.find("8192"), std::string::npos) << a.error;
     net::Message truncated = net::make_vec3(MessageId::CameraPosition, {1, 2, 3});
     truncated.payload.resize(8);
     a = apply_message(s, truncated, kSources);

@@ -59,4 +59,9 @@ kill -TERM "$server_pid"
 wait "$server_pid" || fail "server exit status $?"
 server_pid=""
 grep -q "stopping" "$work/log" || fail "server did not say it stops"
+# The simulation outlives its server (its link retries) and stops cleanly on SIGTERM; under a
+# sanitizer a report anywhere in its life shows in this exit status.
+kill -TERM "$sim_pid"
+wait "$sim_pid" || fail "iris-sim exit status $?"
+sim_pid=""
 echo "cli ok"

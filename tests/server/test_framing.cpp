@@ -106,6 +106,25 @@ TEST(Framing, ImageMayBeLargerThanOtherMessages) {
     EXPECT_EQ(unknown.next().status, FrameDecoder::Status::fatal);
 }
 
+TEST(Framing, LimitBelowTheProtocolsIsFatalBeforeBuffering) {
+    FrameDecoder decoder;
+    decoder.set_limit(kMaxPayload);
+    decoder.feed(header(uint32_t(MessageId::Image), kMaxPayload));
+    EXPECT_EQ(decoder.next().status, FrameDecoder::Status::need_more);  // at the ceiling: waits
+    FrameDecoder small;
+    small.set_limit(kMaxPayload);
+    small.feed(header(uint32_t(MessageId::Image), kMaxPayload + 1));
+    auto r = small.next();
+    EXPECT_EQ(r.status, FrameDecoder::Status::fatal);
+    EXPECT_NE(r.error.find("over the limit of 1048576"), std::string::npos) << r.error;
+    // Raised again, an image of the protocol's size is taken.
+    FrameDecoder raised;
+    raised.set_limit(kMaxPayload);
+    raised.set_limit(kMaxImagePayload);
+    raised.feed(header(uint32_t(MessageId::Image), kMaxPayload + 1));
+    EXPECT_EQ(raised.next().status, FrameDecoder::Status::need_more);
+}
+
 TEST(Framing, TruncatedFrameWaits) {
     std::vector<uint8_t> stream = encode_frame(make_vec3(MessageId::CameraPosition, {1, 2, 3}));
     FrameDecoder decoder;

@@ -138,6 +138,8 @@ TEST_F(Malformed, FromTheClientSide) {
         "{\"type\": \"TransferFunctionA\", \"value\": [[0, 0, 0, 0]]}",
         "{\"type\": \"SceneUpdate\", \"value\": {\"colour\": 1}}",
         "{\"type\": \"SceneUpdate\", \"value\": {\"step\": -1}}",
+        "{\"type\": \"SceneUpdate\", \"value\": {\"image\": {\"width\": 16384, \"height\": 64}}}",
+        "{\"type\": \"Quality\", \"value\": {\"quality\": 80}, \"extra\": 1}",
         "{\"type\": \"StreamSettings\", \"value\": {\"format\": \"jpeg\", \"quality\": 5, \"scale\": 1}}",
         "{\"type\": \"CloseConnection\"}",
         "{\"type\": \"VisName\", \"value\": \"hijack\"}",
@@ -283,6 +285,21 @@ TEST_F(Malformed, ConnectionsBeyondTheLimitAreClosed) {
         return status == 200;
     }));
     expect_serving(*this, "after-limits");
+}
+
+TEST_F(Malformed, UnnamedConnectionMayNotSendImages) {
+    // Before VisName a peer cannot make the server buffer an image: over 1 MiB is fatal at once.
+    Peer stranger = Peer::connect_to(server->sim_port());
+    ASSERT_TRUE(stranger.send_bytes(header(uint32_t(MessageId::Image), net::kMaxPayload + 1)));
+    EXPECT_NE(error_from(stranger).find("over the limit"), std::string::npos);
+    EXPECT_TRUE(stranger.closed_by_peer());
+    // Once named, the same header only waits for its bytes.
+    Peer named = Peer::connect_to(server->sim_port());
+    named.send(net::make_text(MessageId::VisName, "named"));
+    ASSERT_TRUE(eventually([&] { return listed("named"); }));
+    ASSERT_TRUE(named.send_bytes(header(uint32_t(MessageId::Image), net::kMaxPayload + 1)));
+    EXPECT_FALSE(named.closed_by_peer(500ms));
+    expect_serving(*this, "after-stranger");
 }
 
 TEST_F(Malformed, SilentSimulationConnectionIsLetGo) {

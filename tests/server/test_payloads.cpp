@@ -103,6 +103,21 @@ TEST(Payloads, SizesStepsAndTexts) {
     EXPECT_EQ(decode_text(make_error(std::string("two\nlines"))), "two lines");
 }
 
+TEST(Payloads, ErrorsAreOneLineOfUtf8WhateverThePeerSent) {
+    EXPECT_EQ(one_line("a\r\nb\x7f\tc"), "a  b  c");
+    EXPECT_EQ(one_line("caf\xc3\xa9 \xff\xc3"), "caf\xc3\xa9 ??");
+    std::string cut = one_line(std::string(4095, 'a') + "\xe2\x82\xac");
+    EXPECT_EQ(cut, std::string(4095, 'a'));  // the cut never splits a sequence
+    EXPECT_TRUE(is_utf8(cut));
+    // Found by fuzz_client_messages: a type holding a newline made a two-line error.
+    try {
+        message_from_json(json::parse(R"({"type": "Sc\neneUpdate"})"));
+        FAIL() << "an unknown type was accepted";
+    } catch (const ProtocolError& e) {
+        EXPECT_EQ(std::string(e.what()), "message: unknown type \"Sc eneUpdate\"");
+    }
+}
+
 TEST(Payloads, JsonDocuments) {
     SimState s{true, false, 42, false};
     SimState back = decode_sim_state(make_sim_state(s));

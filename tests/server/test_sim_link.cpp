@@ -128,3 +128,32 @@ TEST(SimLink, StalledServerDropsOldestFramesAndNeverBlocks) {
     EXPECT_GE(link.frames_dropped(), 150u);
     EXPECT_LE(link.frames_sent(), 50u);
 }
+
+TEST(SimLink, UnpolledBytesAreBoundedAndNothingIsLost) {
+    // A server that sends faster than the simulation polls: reading pauses at the byte bound
+    // (so one poll hands over a bounded amount), and every message still arrives, in order.
+    Listener listener;
+    SimLink::Options o = options(listener.port());
+    o.inbox_bytes = 256u << 10;
+    SimLink link(o, introduction());
+    Peer server(listener.accept_one());
+    ASSERT_TRUE(server.receive(MessageId::ImageSize));
+    std::string pad(60000, ' ');
+    const int count = 40;  // 40 x 60 KB: about nine times the bound
+    std::thread sender([&] {
+        for (int i = 0; i < count; ++i)
+            server.send(make_json_text(MessageId::SceneUpdate, "{\"step\": 0.5" + pad + ", \"iso_value\": " + std::to_string(i) + "}"));
+    });
+    std::this_thread::sleep_for(300ms);  // let the link read as far as it will
+    std::vector<SimLink::Received> got = link.poll();
+    size_t bytes = 0;
+    for (auto& r : got) bytes += r.message.payload.size();
+    EXPECT_LE(bytes, o.inbox_bytes + 17 * 65536 + 60100u) << "one poll handed over " << bytes << " bytes";
+    EXPECT_LT(got.size(), size_t(count));
+    ASSERT_TRUE(eventually([&] {
+        for (auto& r : link.poll()) got.push_back(std::move(r));
+        return got.size() == size_t(count);
+    }));
+    sender.join();
+    for (int i = 0; i < count; ++i) EXPECT_EQ(got[size_t(i)].seq, uint64_t(i + 1));
+}

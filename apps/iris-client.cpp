@@ -1,7 +1,10 @@
 // iris-client: the command-line client of iris-server (shared/spec/SPEC.md §6): list the
-// simulations, send any steering message, save frames as PNG, record an MP4 through ffmpeg, and
-// measure the latency from a camera command to the first frame rendered with it.
+// simulations, send any steering message, save frames as PNG, record an MP4 through ffmpeg, measure
+// the latency from a camera command to the first frame rendered with it, and the frames per second
+// delivered while the camera orbits.
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -37,6 +40,12 @@ commands:
   --sim NAME record --seconds S --out FILE.mp4 [--fps F]   an H.264 video through ffmpeg
   --sim NAME latency --count N          median and 95th percentile ms from a camera command to the
                                         first frame rendered with it
+  --sim NAME fps --seconds S [--rate HZ] [--fixed [--quality Q]] [--json]
+                                        orbit the camera continuously (CameraPosition at HZ, default
+                                        120) and count the frames received and decoded per second
+                                        (median over 1-s windows); --fixed asks for full-size frames
+                                        at quality Q (default 85) instead of previews while the camera
+                                        moves, and for adaptive quality again afterwards
   --help                                this text
 Steering needs the server's token (printed by iris-server at start).
 )";
@@ -52,6 +61,9 @@ struct Options {
     long frames = 0, count = 0;
     double seconds = 0;
     int fps = 25;
+    double rate = 120;
+    bool json = false, fixed = false;
+    int quality = 85;
 };
 
 double parse_number(const std::string& text, const std::string& what) {
@@ -97,20 +109,25 @@ Options parse(int argc, char** argv) {
             }
             if (o.seconds <= 0 || o.seconds > 86400) usage_error("--seconds " + v + ": expected 0 < S <= 86400");
         } else if (a == "--fps") o.fps = int(parse_count(a, value(), 1, 120));
+        else if (a == "--rate") o.rate = double(parse_count(a, value(), 1, 1000));
+        else if (a == "--quality") o.quality = int(parse_count(a, value(), 1, 100));
+        else if (a == "--json") o.json = true;
+        else if (a == "--fixed") o.fixed = true;
         else if (a == "--out") o.out = value();
         else if (a.rfind("--", 0) == 0) usage_error("unknown option " + a);
         else if (o.command.empty()) o.command = a;
         else usage_error("unexpected argument " + a);
     }
     if (o.server.empty()) usage_error("--server http://HOST:PORT is required");
-    if (o.command.empty()) usage_error("a command is required: list, send, save, record or latency");
-    static const std::vector<std::string> commands = {"list", "send", "save", "record", "latency"};
+    if (o.command.empty()) usage_error("a command is required: list, send, save, record, latency or fps");
+    static const std::vector<std::string> commands = {"list", "send", "save", "record", "latency", "fps"};
     if (std::find(commands.begin(), commands.end(), o.command) == commands.end()) usage_error("unknown command " + o.command);
     if (o.command != "list" && o.sim.empty()) usage_error(o.command + " needs --sim NAME");
     if (o.command == "send" && o.values.empty()) usage_error("send needs a MESSAGE name");
     if (o.command == "save" && (o.frames < 1 || o.out.empty())) usage_error("save needs --frames N and --out DIR");
     if (o.command == "record" && (o.seconds <= 0 || o.out.empty())) usage_error("record needs --seconds S and --out FILE.mp4");
     if (o.command == "latency" && o.count < 1) usage_error("latency needs --count N");
+    if (o.command == "fps" && o.seconds < 1) usage_error("fps needs --seconds S (at least 1: the rate is counted over 1-s windows)");
     return o;
 }
 
@@ -329,6 +346,172 @@ int latency(iris::server::ViewerClient& client, const Options& o) {
     return 0;
 }
 
+
+// The frames a watcher gets while the camera keeps moving: CameraPosition at a steady rate (an orbit
+// about the focus at a constant angular speed, as a mouse drag in the browser sends), every frame
+// received on the same connection decoded as a browser would, counted in 1-s windows.
+//
+// Bounded sending: the plugin takes in all waiting messages at the start of each cycle and renders
+// once with the last camera, so queued camera commands cost no frames; but a simulation slower than
+// the rate would still collect them (server queue, the link's inbox). At most kMaxUnapplied commands
+// are in flight past the newest frame's `applied` count; a full window waits for the next frame.
+constexpr uint64_t kMaxUnapplied = 16;
+constexpr double kOrbitRadiansPerSecond = 0.6;  // a drag of ~100 px/s at the browser's 0.006 rad/px
+
+struct FpsResult {
+    std::vector<long> windows;  // frames received in each whole second from the first command
+    double median = 0;
+    long frames = 0, commands = 0, skipped = 0;
+    double decode_ms = 0, bytes = 0;
+    int frame_width = 0, frame_height = 0, scale = 1, quality = 0;
+    std::string format;
+    bool paused = false;
+};
+
+std::array<double, 3> rotate_about(std::array<double, 3> v, std::array<double, 3> k, double angle) {
+    double n = std::sqrt(k[0] * k[0] + k[1] * k[1] + k[2] * k[2]);
+    if (n == 0) k = {0, 1, 0};
+    else k = {k[0] / n, k[1] / n, k[2] / n};
+    double c = std::cos(angle), s = std::sin(angle), d = (k[0] * v[0] + k[1] * v[1] + k[2] * v[2]) * (1 - c);
+    std::array<double, 3> x = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2], k[0] * v[1] - k[1] * v[0]};
+    return {v[0] * c + x[0] * s + k[0] * d, v[1] * c + x[1] * s + k[1] * d, v[2] * c + x[2] * s + k[2] * d};
+}
+
+// Waits for the Ack of a Quality message; frames and other texts on the way are dropped.
+void set_quality(iris::server::ViewerClient& client, int quality, bool adaptive) {
+    client.send({{"type", "Quality"}, {"value", {{"quality", quality}, {"adaptive", adaptive}}}});
+    auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (std::chrono::steady_clock::now() < deadline) {
+        auto in = client.receive(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
+        if (!in) break;
+        if (!in->text) continue;
+        json j = json::parse(in->data, nullptr, false);
+        std::string type = j.is_object() ? j.value("type", "") : "";
+        if (type == "Ack") return;
+        if (type == "Error" && j.value("message", "").rfind("simulation: ", 0) != 0) throw Error("Quality refused: " + j.value("message", "?"));
+    }
+    throw Error("Quality: no answer from the server within 10 s");
+}
+
+int fps(iris::server::ViewerClient& client, const Options& o) {
+    using Clock = std::chrono::steady_clock;
+    FpsResult r;
+    // The simulation's camera and state, from what the server sends a new watcher.
+    std::array<double, 3> position{0, 0, 3}, focus{0, 0, 0}, up{0, 1, 0};
+    bool have_scene = false, have_state = false;
+    auto hello = Clock::now() + 3s;
+    while ((!have_scene || !have_state) && Clock::now() < hello) {
+        auto in = client.receive(std::chrono::duration_cast<std::chrono::milliseconds>(hello - Clock::now()));
+        if (!in) break;
+        if (!in->text) continue;
+        json j = json::parse(in->data, nullptr, false);
+        std::string type = j.is_object() ? j.value("type", "") : "";
+        if (type == "SceneState" && j["value"].is_object()) {
+            const json& camera = j["value"].value("camera", json::object());
+            if (camera.contains("position")) position = camera["position"].get<std::array<double, 3>>();
+            if (camera.contains("focus")) focus = camera["focus"].get<std::array<double, 3>>();
+            if (camera.contains("up")) up = camera["up"].get<std::array<double, 3>>();
+            have_scene = true;
+        } else if (type == "SimState" && j["value"].is_object()) {
+            r.paused = j["value"].value("paused", false);
+            have_state = true;
+        } else if (type == "Closed") {
+            throw Error("the simulation ended: " + j.value("message", ""));
+        }
+    }
+    if (o.fixed) set_quality(client, o.quality, false);
+    const std::array<double, 3> offset{position[0] - focus[0], position[1] - focus[1], position[2] - focus[2]};
+
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate));
+    const long whole_seconds = long(std::floor(o.seconds));
+    r.windows.assign(size_t(whole_seconds), 0);
+    uint64_t first_seq = 0, last_seq = 0, applied = 0;
+    long acks = 0;
+    double decode_sum = 0, bytes_sum = 0;
+    const auto start = Clock::now(), end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
+    auto next = start;
+    while (Clock::now() < end) {
+        auto now = Clock::now();
+        uint64_t in_flight = uint64_t(r.commands - acks) + (last_seq > applied ? last_seq - applied : 0);
+        if (now >= next && in_flight < kMaxUnapplied) {
+            double angle = kOrbitRadiansPerSecond * std::chrono::duration<double>(now - start).count();
+            std::array<double, 3> p = rotate_about(offset, up, angle);
+            client.send({{"type", "CameraPosition"}, {"value", {focus[0] + p[0], focus[1] + p[1], focus[2] + p[2]}}});
+            ++r.commands;
+            // Behind schedule (a slow send, a full window): go on from now rather than catch up in a burst.
+            next = std::max(next + period, now);
+            continue;
+        }
+        auto until = now >= next ? end : std::min(next, end);  // a full window waits for a frame
+        auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(until - now);
+        auto in = client.receive(std::max(wait, 1ms));
+        if (!in) {
+            if (client.closed()) throw Error("the server closed the session: " + client.close_reason());
+            continue;
+        }
+        auto arrived = Clock::now();
+        if (in->text) {
+            json j = json::parse(in->data, nullptr, false);
+            std::string type = j.is_object() ? j.value("type", "") : "";
+            if (type == "Ack") {
+                last_seq = j["seq"].get<uint64_t>();
+                if (!first_seq) first_seq = last_seq;
+                ++acks;
+            } else if (type == "Error") {
+                std::string line = j.value("message", "?");
+                if (line.rfind("simulation: ", 0) != 0) throw Error("refused: " + line);
+                ++r.skipped;  // the simulation's own report (a skipped frame): counted, not fatal
+            } else if (type == "SimState" && j["value"].is_object()) {
+                r.paused = j["value"].value("paused", r.paused);
+            } else if (type == "Closed") {
+                throw Error("the simulation ended: " + j.value("message", ""));
+            }
+            continue;
+        }
+        auto frame = iris::server::parse_client_frame(in->data);
+        auto t0 = Clock::now();
+        iris::net::RgbImage image = decode(frame);
+        double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        applied = std::max(applied, frame.header.applied);
+        // Only frames rendered with at least one of this run's commands count.
+        if (!first_seq || frame.header.applied < first_seq) continue;
+        long window = long(std::chrono::duration<double>(arrived - start).count());
+        if (window < whole_seconds) ++r.windows[size_t(window)];
+        ++r.frames;
+        decode_sum += ms;
+        bytes_sum += double(frame.bytes.size());
+        r.frame_width = image.width;
+        r.frame_height = image.height;
+        r.scale = int(frame.header.scale);
+        r.quality = int(frame.header.quality);
+        r.format = frame.header.format;
+    }
+    if (o.fixed) set_quality(client, o.quality, true);
+    if (r.frames == 0) throw Error("no frame rendered with the camera commands within " + std::to_string(whole_seconds) + " s");
+    std::vector<long> sorted = r.windows;
+    std::sort(sorted.begin(), sorted.end());
+    size_t n = sorted.size();
+    r.median = n % 2 ? double(sorted[n / 2]) : 0.5 * double(sorted[n / 2 - 1] + sorted[n / 2]);
+    r.decode_ms = decode_sum / double(r.frames);
+    r.bytes = bytes_sum / double(r.frames);
+
+    std::string frames = std::to_string(r.frame_width) + "x" + std::to_string(r.frame_height);
+    std::string image = std::to_string(r.frame_width * r.scale) + "x" + std::to_string(r.frame_height * r.scale);
+    std::printf("fps over %ld s: median %.1f frames/s (min %ld, max %ld); decode %.2f ms mean; %.0f bytes mean per frame; "
+                "%s frames of %s %s q%d; %ld commands at %g Hz; %s\n",
+                whole_seconds, r.median, sorted.front(), sorted.back(), r.decode_ms, r.bytes, frames.c_str(), image.c_str(),
+                r.format.c_str(), r.quality, r.commands, o.rate, r.paused ? "paused" : "running");
+    if (o.json) {
+        json j = {{"seconds", whole_seconds}, {"rate_hz", o.rate}, {"fps_median", r.median}, {"fps_min", sorted.front()},
+                  {"fps_max", sorted.back()}, {"windows", r.windows}, {"frames", r.frames}, {"decode_ms_mean", r.decode_ms},
+                  {"bytes_mean", r.bytes}, {"frame_width", r.frame_width}, {"frame_height", r.frame_height},
+                  {"scale", r.scale}, {"format", r.format}, {"quality", r.quality}, {"commands", r.commands},
+                  {"fixed", o.fixed}, {"paused", r.paused}, {"simulation_errors", r.skipped}};
+        std::printf("%s\n", j.dump().c_str());
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -344,6 +527,7 @@ int main(int argc, char** argv) {
         if (o.command == "send") return send(client, message);
         if (o.command == "save") return save(client, o);
         if (o.command == "record") return record(client, o);
+        if (o.command == "fps") return fps(client, o);
         return latency(client, o);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "iris-client: %s\n", e.what());

@@ -1,5 +1,5 @@
 #!/bin/bash
-# iris-server and iris-client from outside: ports printed, list, send, save, record, latency,
+# iris-server and iris-client from outside: ports printed, list, send, save, record, latency, fps,
 # bad flags, and a clean stop on SIGTERM, with iris-sim (one rank, LWFA, a frame every step) as the
 # simulation. Usage: cli_test.sh SERVER CLIENT IRIS_SIM
 set -euo pipefail
@@ -54,6 +54,18 @@ head -c 8 "$work/frames/frame_00000.png" | od -c | grep -q 'P   N   G' || fail "
 [ -s "$work/video.mp4" ] || fail "record: empty file"
 
 "$client" --server "$url" --token clitoken --sim clisim latency --count 10 | grep -q '^latency over 10 commands: median' || fail "latency"
+
+# fps while paused: camera commands at the default rate, frames counted over 2 one-second windows.
+if "$client" --server "$url" --sim clisim fps 2> "$work/err"; then fail "fps without --seconds"; fi
+[ "$(wc -l < "$work/err")" = 1 ] || fail "fps without --seconds: not one line"
+"$client" --server "$url" --token clitoken --sim clisim send SimPause > /dev/null || fail "send SimPause"
+"$client" --server "$url" --token clitoken --sim clisim fps --seconds 2 --json > "$work/fps" || fail "fps"
+head -1 "$work/fps" | grep -Eq '^fps over 2 s: median [0-9.]+ frames/s \(min [0-9]+, max [0-9]+\); decode [0-9.]+ ms mean; [0-9]+ bytes mean per frame; [0-9]+x[0-9]+ frames of 96x64 jpeg q[0-9]+; [0-9]+ commands at 120 Hz; paused$' ||
+  fail "fps report line: $(head -1 "$work/fps")"
+awk 'NR == 1 { exit !($6 > 0) }' "$work/fps" || fail "fps: no frames per second ($(head -1 "$work/fps"))"
+tail -1 "$work/fps" | grep -q '"fps_median":' || fail "fps --json"
+"$client" --server "$url" --token clitoken --sim clisim fps --seconds 1 --rate 20 --fixed | grep -q ' 96x64 frames of 96x64 jpeg q85; [0-9]* commands at 20 Hz' ||
+  fail "fps --fixed: not full-size frames"
 
 kill -TERM "$server_pid"
 wait "$server_pid" || fail "server exit status $?"

@@ -153,8 +153,10 @@ public:
     }
 
     bool hold(uint64_t step) override {
-        cycle(step);
-        if (state_.paused) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        // An idle pause naps between polls; after a frame the next cycle comes at once, so that a
+        // camera moving continuously gets frames back to back (the nap would cap them at 1/(frame + 5 ms)).
+        bool made = cycle(step);
+        if (state_.paused && !made) std::this_thread::sleep_for(std::chrono::milliseconds(5));
         return state_.paused;
     }
 
@@ -189,8 +191,8 @@ public:
 
 private:
     // One cycle: take in the server's messages (all ranks, in order), then render if the data or
-    // the view changed since the last frame. Collective.
-    void cycle(uint64_t step) {
+    // the view changed since the last frame. Collective. Returns whether it made a frame.
+    bool cycle(uint64_t step) {
         step_ = step;
         std::vector<uint8_t> bytes;
         if (rank_ == 0) bytes = pack(link_->poll());
@@ -217,7 +219,9 @@ private:
             if (state_changed) link_->send(net::make_sim_state(sim_state()));
         }
         view_changed_ |= scene_changed;
-        if (data_fresh_ || view_changed_) frame();
+        if (!data_fresh_ && !view_changed_) return false;
+        frame();
+        return true;
     }
 
     // Collective: render, composite, and on rank 0 encode and send.

@@ -13,7 +13,8 @@
 #   7.4       compositing against ranks (2, 4, 8, 16) and image size, resident and host paths
 #   pic       the simulation's ns per particle-step (KHI-like, LWFA-like)
 #   latency   command-to-image latency at 512^2 and 1024^2: iris-client against a paused iris-sim
-#             through a real iris-server on loopback
+#             through a real iris-server on loopback; at 1920x1080 also the frames per second under
+#             a continuous orbit (iris-client fps, into logs/fps-1920x1080.log)
 #   insitu    the plugin's cost against the simulation's step time (a 1024^2 frame every step)
 #   weak      the whole loop (simulation + a frame every step) at 1, 2, 4, 8, 16 ranks, one brick each
 # Resumable: a part whose file exists is kept unless --only names it (or --fresh clears all); a
@@ -173,6 +174,10 @@ part_latency() {
     client --sim "$name" send SimPause > /dev/null
     line=$(limited 120 "$build/apps/iris-client" --server "http://127.0.0.1:$http_port" --token bench --sim "$name" latency --count "$latency_count")
     echo "$size: $line"
+    if [ "$size" = 1920x1080 ]; then  # frames/s under a continuous orbit: previews, then full-size frames
+      for how in "" --fixed; do limited 60 "$build/apps/iris-client" --server "http://127.0.0.1:$http_port" --token bench \
+        --sim "$name" fps --seconds 10 $how 2>&1 | sed "s/^/$size paused: /" | tee -a "$out/logs/fps-$size.log"; done
+    fi
     kill "$simpid" 2> /dev/null
     wait "$simpid" 2> /dev/null
     record latency --line "$line" --log "$out/logs/latency-$size-sim.log" --set image="[$w,$h]" ranks=1 \

@@ -227,8 +227,7 @@ function onShown(frame) {
   const h = frame.header;
   $("placeholder").hidden = true;
   $("step").textContent = String(h.step);
-  const fps = typeof h.fps === "number" ? `${h.fps.toFixed(1)} fps` : "";
-  $("fps").textContent = `${fps}${fps ? " · " : ""}${app.viewer.shownFps()} shown/s`;
+  showRates();
   const t = h.timings ?? {};
   const ms = (k, label) => (typeof t[k] === "number" ? `${label} ${t[k].toFixed(1)}` : null);
   const parts = [ms("render_ms", "render"), ms("composite_ms", "composite"), ms("encode_ms", "encode"), ms("total_ms", "total")].filter(Boolean);
@@ -236,6 +235,22 @@ function onShown(frame) {
   const kb = typeof h.bytes === "number" ? ` · ${(h.bytes / 1024).toFixed(0)} KiB` : "";
   const dropped = h.dropped ? ` · dropped ${h.dropped}` : "";
   $("timings").textContent = `${parts.length ? parts.join(" · ") + " ms · " : ""}${size}${kb}${dropped}`;
+}
+
+// The frame rates and this browser's cost per frame; the counters also go into the read-out's data
+// attributes (totals since the page loaded: frames drawn and shown, decode and draw ms and encoded bytes summed), so
+// that a benchmark reads the same numbers from the page that a user sees.
+function showRates() {
+  const v = app.viewer, h = v.current?.header ?? {};
+  const fps = typeof h.fps === "number" ? `${h.fps.toFixed(1)} fps · ` : "";
+  const ms = v.recentDrawMs();
+  const el = $("fps");
+  el.textContent = `${fps}${v.shownFps()} shown/s${ms === null ? "" : ` · draw ${ms.toFixed(1)} ms`}`;
+  el.dataset.framesDrawn = String(v.drawn);
+  el.dataset.framesShown = String(v.shown);
+  el.dataset.decodeMs = v.decodeMs.toFixed(3);
+  el.dataset.drawMs = v.drawMs.toFixed(3);
+  el.dataset.bytes = String(v.bytes);
 }
 
 function onStatus({ state, reason, inMs, refused }) {
@@ -263,6 +278,7 @@ app.connection.addEventListener("latency", (e) => {
   $("latency").textContent = `steering → frame ${e.detail.ms.toFixed(0)} ms`;
 });
 app.viewer.addEventListener("shown", (e) => onShown(e.detail));
+app.viewer.addEventListener("presented", showRates);
 
 // --- actions ---------------------------------------------------------------------------------------
 
@@ -412,7 +428,7 @@ window.iris = Object.freeze({
   get simState() { return app.simState; },
   get camera() { return app.camera ? copyCamera(app.camera) : null; },
   get frame() { return app.viewer.current ? { ...app.viewer.current.header } : null; },
-  get framesShown() { return app.viewer.shown; },
+  get framesShown() { return app.viewer.drawn; },  // drawn into the canvas (#fps data-frames-shown counts refreshes that showed a new one)
   get latencyMs() { return app.lastLatency; },
   get stats() { return { ...app.connection.stats }; },
 });

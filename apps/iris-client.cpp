@@ -354,8 +354,11 @@ int latency(iris::server::ViewerClient& client, const Options& o) {
 // Bounded sending: the plugin takes in all waiting messages at the start of each cycle and renders
 // once with the last camera, so queued camera commands cost no frames; but a simulation slower than
 // the rate would still collect them (server queue, the link's inbox). At most kMaxUnapplied commands
-// are in flight past the newest frame's `applied` count; a full window waits for the next frame.
+// are in flight past the newest frame's `applied` count; past that, one every kKeepMoving only, so
+// that the server, which streams previews until the camera has rested 250 ms, still sees it move
+// (as it does while a mouse drags), and the backlog grows by at most 10 a second of a slow frame.
 constexpr uint64_t kMaxUnapplied = 16;
+constexpr auto kKeepMoving = std::chrono::milliseconds(100);
 constexpr double kOrbitRadiansPerSecond = 0.6;  // a drag of ~100 px/s at the browser's 0.006 rad/px
 
 struct FpsResult {
@@ -429,20 +432,22 @@ int fps(iris::server::ViewerClient& client, const Options& o) {
     long acks = 0;
     double decode_sum = 0, bytes_sum = 0;
     const auto start = Clock::now(), end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
-    auto next = start;
+    auto next = start, last_sent = start - kKeepMoving;
     while (Clock::now() < end) {
         auto now = Clock::now();
         uint64_t in_flight = uint64_t(r.commands - acks) + (last_seq > applied ? last_seq - applied : 0);
-        if (now >= next && in_flight < kMaxUnapplied) {
+        bool open = in_flight < kMaxUnapplied || now - last_sent >= kKeepMoving;
+        if (now >= next && open) {
             double angle = kOrbitRadiansPerSecond * std::chrono::duration<double>(now - start).count();
             std::array<double, 3> p = rotate_about(offset, up, angle);
             client.send({{"type", "CameraPosition"}, {"value", {focus[0] + p[0], focus[1] + p[1], focus[2] + p[2]}}});
             ++r.commands;
+            last_sent = now;
             // Behind schedule (a slow send, a full window): go on from now rather than catch up in a burst.
             next = std::max(next + period, now);
             continue;
         }
-        auto until = now >= next ? end : std::min(next, end);  // a full window waits for a frame
+        auto until = std::min(now >= next ? last_sent + kKeepMoving : next, end);  // a full window: a frame, or the next keep-moving command
         auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(until - now);
         auto in = client.receive(std::max(wait, 1ms));
         if (!in) {

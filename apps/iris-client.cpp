@@ -45,7 +45,9 @@ commands:
                                         120) and count the frames received and decoded per second
                                         (median over 1-s windows); --fixed asks for full-size frames
                                         at quality Q (default 85) instead of previews while the camera
-                                        moves, and for adaptive quality again afterwards
+                                        moves, and for adaptive quality again afterwards;
+                                        pause the simulation first (send SimPause) to count only
+                                        the frames the camera asks for
   --help                                this text
 Steering needs the server's token (printed by iris-server at start).
 )";
@@ -345,7 +347,6 @@ int latency(iris::server::ViewerClient& client, const Options& o) {
     std::printf("latency over %zu commands: median %.1f ms, p95 %.1f ms (min %.1f, max %.1f)\n", ms.size(), at(0.5), at(0.95), ms.front(), ms.back());
     return 0;
 }
-
 
 // The frames a watcher gets while the camera keeps moving: CameraPosition at a steady rate (an orbit
 // about the focus at a constant angular speed, as a mouse drag in the browser sends), every frame

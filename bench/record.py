@@ -163,6 +163,21 @@ def latency(args):
     return record
 
 
+def fps(args):
+    """iris-client fps --json: frames per second under a continuous orbit of a paused simulation."""
+    options, positional, sets = take_options(args, ("--json",))
+    try:
+        data = json.loads(options.get("--json", ""))
+    except ValueError:
+        fail("fps: no iris-client fps JSON line in '%s'" % options.get("--json", ""))
+    if not isinstance(data, dict) or "fps_median" not in data:
+        fail("fps: the JSON line has no fps_median")
+    record = {"part": "fps"}
+    record.update(data)
+    record.update(sets)
+    return record
+
+
 def error(args):
     if len(args) != 2:
         fail("error: give PART and REASON")
@@ -177,7 +192,7 @@ def finish(args):
 
 
 def main():
-    commands = {"meta": meta, "steps": steps, "latency": latency, "error": error, "finish": finish}
+    commands = {"meta": meta, "steps": steps, "latency": latency, "fps": fps, "error": error, "finish": finish}
     if len(sys.argv) < 2 or sys.argv[1] not in commands:
         fail("expected a command: " + ", ".join(commands))
     print(json.dumps(commands[sys.argv[1]](sys.argv[2:]), sort_keys=True))

@@ -631,6 +631,20 @@ class Report:
             notes.append("At %.1f GB/s over loopback even an uncompressed 1920×1080 RGBA frame (8.3 MB) takes %.1f ms: "
                          "the network is not the bound here, unlike the thesis's LAN and WiFi." %
                          (self.ceilings["loopback_gbs"], 8.3e-3 / self.ceilings["loopback_gbs"] * 1e3))
+        fps_rows = self.rows("fps")
+        if fps_rows:
+            out = []
+            for r in fps_rows:
+                out.append(["full frames, quality %d" % r["quality"] if r.get("fixed") else "previews while moving, quality %d" % r["quality"],
+                            "%d×%d" % (r["frame_width"], r["frame_height"]), "%.1f" % r["fps_median"],
+                            "%d–%d" % (r["fps_min"], r["fps_max"]), "%.2f" % r["decode_ms_mean"], "%.0f" % (r["bytes_mean"] * 1e-3),
+                            "%d" % r["commands"], "≥ 60 %s" % ("✓" if r["fps_median"] >= 60 else "✗")])
+            self.add("Frames per second delivered at 1920×1080 while paused: `iris-client fps` orbits the camera (%g Hz of "
+                     "commands) for %d s and decodes every frame as a browser would; median over 1-s windows. What a "
+                     "browser shows is the smaller of this and its own decode-and-draw ceiling (measured with Chromium "
+                     "by bench/web/fps.sh; docs/PERFORMANCE.md).\n" % (fps_rows[0]["rate_hz"], fps_rows[0]["seconds"]))
+            self.add(table(["frames", "size", "median frames/s", "min–max", "decode ms", "kB per frame", "commands", "goal"],
+                           out) + "\n")
         if notes:
             self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
         self.note_failure("latency")

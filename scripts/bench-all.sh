@@ -175,8 +175,13 @@ part_latency() {
     line=$(limited 120 "$build/apps/iris-client" --server "http://127.0.0.1:$http_port" --token bench --sim "$name" latency --count "$latency_count")
     echo "$size: $line"
     if [ "$size" = 1920x1080 ]; then  # frames/s under a continuous orbit: previews, then full-size frames
-      for how in "" --fixed; do limited 60 "$build/apps/iris-client" --server "http://127.0.0.1:$http_port" --token bench \
-        --sim "$name" fps --seconds 10 $how 2>&1 | sed "s/^/$size paused: /" | tee -a "$out/logs/fps-$size.log"; done
+      for how in "" --fixed; do
+        fps=$(limited 60 "$build/apps/iris-client" --server "http://127.0.0.1:$http_port" --token bench \
+          --sim "$name" fps --seconds 10 $how --json 2>&1)
+        echo "$fps" | grep -v '^{' | sed "s/^/$size paused: /" | tee -a "$out/logs/fps-$size.log"
+        record fps --json "$(echo "$fps" | grep '^{' | tail -1)" --set image="[$w,$h]" ranks=1 \
+          grid="[${sim_grid[0]},${sim_grid[1]},${sim_grid[2]}]" >> "$1" || status=1
+      done
     fi
     kill "$simpid" 2> /dev/null
     wait "$simpid" 2> /dev/null

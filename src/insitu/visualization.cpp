@@ -149,13 +149,13 @@ public:
     void notify(uint64_t step) override {
         data_fresh_ = true;
         data_step_ = step;
-        cycle(step);
+        cycle(step, false);
     }
 
     bool hold(uint64_t step) override {
         // An idle pause naps between polls; after a frame the next cycle comes at once, so that a
         // camera moving continuously gets frames back to back (the nap would cap them at 1/(frame + 5 ms)).
-        bool made = cycle(step);
+        bool made = cycle(step, true);
         if (state_.paused && !made) std::this_thread::sleep_for(std::chrono::milliseconds(5));
         return state_.paused;
     }
@@ -191,8 +191,11 @@ public:
 
 private:
     // One cycle: take in the server's messages (all ranks, in order), then render if the data or
-    // the view changed since the last frame. Collective. Returns whether it made a frame.
-    bool cycle(uint64_t step) {
+    // the view changed since the last frame. Collective. Returns whether it made a frame. From
+    // hold(), while running with a frame due at the very next step, a change waits for that frame
+    // (one step): steering then never makes a step render twice, whatever the clients send. Paused,
+    // or with frames further apart, it renders now.
+    bool cycle(uint64_t step, bool may_wait) {
         step_ = step;
         std::vector<uint8_t> bytes;
         if (rank_ == 0) bytes = pack(link_->poll());
@@ -219,7 +222,10 @@ private:
             if (state_changed) link_->send(net::make_sim_state(sim_state()));
         }
         view_changed_ |= scene_changed;
-        if (!data_fresh_ && !view_changed_) return false;
+        stream_due_ |= data_fresh_ || scene_changed;
+        const bool next_step_renders = (step + 1) >= uint64_t(start_) && (step + 1 - uint64_t(start_)) % uint64_t(period_) == 0;
+        const bool wait = may_wait && !state_.paused && next_step_renders;
+        if (!data_fresh_ && !(view_changed_ && !wait)) return false;
         frame();
         return true;
     }
@@ -280,7 +286,7 @@ private:
             // Report once, from rank 0 (or this rank's reason on stderr), and wait for the next change.
             if (!problem.empty()) std::fprintf(stderr, "insitu (rank %d): frame skipped: %s\n", rank_, problem.c_str());
             if (rank_ == 0 && link_) link_->send(net::make_error("frame skipped: " + (problem.empty() ? std::string("a rank failed to render") : problem)));
-            data_fresh_ = view_changed_ = false;
+            data_fresh_ = view_changed_ = stream_due_ = false;
             return;
         }
         double render_ms = renderer_->timings().raycast_ms + renderer_->timings().prepare_ms + renderer_->timings().tables_ms;
@@ -307,7 +313,8 @@ private:
             bytes = resident_->composite_rgb8(comm_, mine, order, composite_options_, scene.background, &stats);
         }
         double composite_ms = ms_since(t1);
-        data_fresh_ = view_changed_ = false;
+        const bool stream = stream_due_;
+        data_fresh_ = view_changed_ = stream_due_ = false;
         if (rank_ != 0) return;
         if (data_step_ != last_step_sent_) {
             link_->send(net::make_time_step(data_step_));
@@ -332,6 +339,15 @@ private:
         h.timings = {render_ms, composite_ms, 0, 0};
         h.dropped = link_->frames_dropped();
         f.rgb = std::move(bytes);
+        if (f.requested && stream) {
+            // A requested image goes to its requester only: the stream gets this picture too, in its
+            // own format, or clients that keep requesting images would starve everybody else's stream.
+            FrameEncoder::Frame streamed = f;
+            streamed.requested = false;
+            streamed.header.format = state_.stream.format;
+            streamed.header.request = 0;
+            encoder_->submit(std::move(streamed));
+        }
         ++frames_;
         sum_.render_ms += render_ms;
         sum_.composite_ms += composite_ms;
@@ -443,6 +459,7 @@ private:
     std::unique_ptr<FrameEncoder> encoder_;  // rank 0; before link_ in teardown
     uint64_t step_ = 0, data_step_ = 0, last_step_sent_ = ~uint64_t(0);
     bool data_fresh_ = false, view_changed_ = false, finished_ = false;
+    bool stream_due_ = false;  // the stream has not had a frame of the current data and scene
     unsigned long long frames_ = 0;
     net::FrameTimings sum_;  // over all frames, for the summary at the end
 

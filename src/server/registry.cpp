@@ -17,12 +17,12 @@ bool Registry::claim(const std::string& name, const std::shared_ptr<Simulation>&
     return true;
 }
 
-void Registry::finish(const std::string& name, const Simulation* simulation, SimulationSummary last) {
+void Registry::finish(const std::string& name, const Simulation* simulation, SimulationSummary last, bool lost) {
     std::lock_guard lock(mutex_);
     auto it = connected_.find(name);
     if (it == connected_.end() || it->second.get() != simulation) return;
     connected_.erase(it);
-    last.state = "finished";
+    last.state = lost ? "lost" : "finished";
     last.viewers = 0;
     finished_[name] = {std::move(last), std::chrono::steady_clock::now()};
 }

@@ -19,7 +19,9 @@ struct SimulationSummary {
     std::string name;
     uint32_t width = 0, height = 0;
     uint64_t step = 0;
-    std::string state = "running";  // running | paused | finished
+    // running | paused | finished (the run said goodbye) | lost (its connection ended without one:
+    // it crashed, was killed, or its network went; a run that reconnects is running again)
+    std::string state = "running";
     size_t viewers = 0;
     std::vector<std::string> sources;
 };
@@ -31,8 +33,9 @@ public:
     explicit Registry(std::chrono::seconds keep_finished = std::chrono::seconds(60)) : keep_finished_(keep_finished) {}
     // Takes the name for this simulation; false when a connected simulation holds it.
     bool claim(const std::string& name, const std::shared_ptr<Simulation>& simulation);
-    // The simulation ended: it stays listed, as finished, for `keep_finished`.
-    void finish(const std::string& name, const Simulation* simulation, SimulationSummary last);
+    // The simulation ended (`lost`: without saying so): it stays listed, as finished or lost, for
+    // `keep_finished`, and its name is free at once.
+    void finish(const std::string& name, const Simulation* simulation, SimulationSummary last, bool lost = false);
     std::shared_ptr<Simulation> find(const std::string& name) const;
     std::vector<std::shared_ptr<Simulation>> connected() const;
     std::vector<SimulationSummary> list() const;

@@ -108,7 +108,7 @@ void Server::receive_info() {
         uint8_t query[8] = {uint8_t(net::MessageId::ListVisualizations), 0, 0, 0, 0, 0, 0, 0};
         if (!ec && n >= 8 && std::memcmp(info_buffer_.data(), query, 8) == 0) {
             std::vector<SimulationSummary> list = registry_.list();
-            std::erase_if(list, [](const SimulationSummary& s) { return s.state == "finished"; });
+            std::erase_if(list, [](const SimulationSummary& s) { return s.state == "finished" || s.state == "lost"; });
             std::vector<uint8_t> reply;
             std::vector<std::string> uris;
             for (const auto& s : list)

@@ -22,6 +22,7 @@ struct Settings {
     int preview_scale = 2;
     int preview_hold_ms = 250;      // preview lasts this long after the last camera message
     int introduction_timeout_ms = 10000;  // a simulation connection must send VisName within this
+    int request_timeout_ms = 10000;  // a requested image not come by then is given up (the simulation may drop it)
     int io_threads = 2;
     int max_simulations = 256;   // connections on the simulation port
     int max_clients = 4096;      // connections on the HTTP port (WebSocket sessions included)

@@ -58,11 +58,15 @@ void Simulation::log(const std::string& line) {
 }
 
 void Simulation::read() {
+    reading_ = true;
     socket_.async_read_some(asio::buffer(read_buffer_),
                             asio::bind_executor(strand_, [self = shared_from_this()](boost::system::error_code ec, size_t n) {
+                                self->reading_ = false;
                                 if (ec) {
-                                    self->finish(ec == asio::error::eof ? "the simulation closed its connection"
-                                                                        : "the connection was lost (" + ec.message() + ")");
+                                    if (ec != asio::error::eof) self->finish("the connection was lost (" + ec.message() + ")");
+                                    else if (self->goodbye_) self->finish("the simulation ended");
+                                    else self->finish("the connection closed without CloseConnection: the simulation stopped or crashed");
+                                    self->release_buffers();
                                     return;
                                 }
                                 self->on_read(n);
@@ -70,7 +74,7 @@ void Simulation::read() {
 }
 
 void Simulation::on_read(size_t bytes) {
-    if (finished_) return;
+    if (finished_) return release_buffers();
     decoder_.feed(read_buffer_.data(), bytes);
     for (;;) {
         net::FrameDecoder::Result r = decoder_.next();
@@ -87,7 +91,8 @@ void Simulation::on_read(size_t bytes) {
             return;
         }
         handle(std::move(r.message));
-        if (finished_ || close_after_write_) return;
+        if (finished_) return release_buffers();
+        if (close_after_write_) return;
     }
     read();
 }
@@ -156,6 +161,7 @@ void Simulation::handle(net::Message m) {
     case MessageId::SimState: {
         state_ = net::decode_sim_state(m);
         have_state_ = true;
+        goodbye_ |= state_.finished;
         step_ = state_.step;
         broadcast({{"type", "SimState"}, {"value", net::to_json(state_)}});
         break;
@@ -166,7 +172,10 @@ void Simulation::handle(net::Message m) {
         broadcast(error_json("simulation: " + line));
         break;
     }
-    case MessageId::CloseConnection: finish("the simulation ended"); return;
+    case MessageId::CloseConnection:
+        goodbye_ = true;
+        finish("the simulation ended");
+        return;
     default: break;  // validate() let through only the messages above
     }
     update_summary();
@@ -212,12 +221,14 @@ void Simulation::on_frame(const net::Message& m) {
     step_ = view.header.step;
     update_summary();
     if (view.header.request != 0) {
+        // Only for its requester; one whose requester has gone (or gave up) goes to nobody, so that
+        // a requested PNG never becomes everybody's latest frame.
         auto it = requests_.find(view.header.request);
         if (it != requests_.end()) {
-            if (auto viewer = it->second.lock()) viewer->send_frame(frame, true);
+            if (auto viewer = it->second.viewer.lock()) viewer->send_frame(frame, true);
             requests_.erase(it);
-            return;
         }
+        return;
     }
     latest_frame_ = frame;
     for (auto& weak : viewers_)
@@ -257,27 +268,40 @@ void Simulation::finish(const std::string& why) {
     if (finished_) return;
     finished_ = true;
     log(why);
+    const bool lost = !goodbye_;
     if (!name_.empty()) {
         SimulationSummary last;
         {
             std::lock_guard lock(summary_mutex_);
             last = summary_;
         }
-        registry_.finish(name_, this, last);
+        registry_.finish(name_, this, last, lost);
         broadcast({{"type", "Closed"}, {"message", why}});
     }
+    // What is left of a finished simulation is its summary: everything else, and its place under
+    // the connection limit, goes now, not when the last viewer closes its session.
     viewers_.clear();
     requests_.clear();
     latest_frame_.reset();
     outgoing_.clear();
+    scene_ = Scene{};
+    std::string().swap(scene_text_);
+    frame_times_.clear();
+    slot_.reset();
     preview_timer_.cancel();
     introduction_timer_.cancel();
     boost::system::error_code ec;
     socket_.shutdown(tcp::socket::shutdown_both, ec);
     socket_.close(ec);
+    if (!reading_) release_buffers();  // else once the read, cancelled by the close, returns
     std::lock_guard lock(summary_mutex_);
-    summary_.state = "finished";
+    summary_.state = lost ? "lost" : "finished";
     summary_.viewers = 0;
+}
+
+void Simulation::release_buffers() {
+    std::vector<uint8_t>().swap(read_buffer_);
+    decoder_ = net::FrameDecoder();
 }
 
 void Simulation::stop() {
@@ -313,7 +337,8 @@ void Simulation::update_summary() {
     summary_.width = width_;
     summary_.height = height_;
     summary_.step = step_;
-    summary_.state = finished_ || (have_state_ && state_.finished) ? "finished" : (have_state_ && state_.paused ? "paused" : "running");
+    if (finished_) summary_.state = goodbye_ ? "finished" : "lost";
+    else summary_.state = have_state_ && state_.finished ? "finished" : (have_state_ && state_.paused ? "paused" : "running");
     summary_.viewers = viewers_.size();
     summary_.sources = sources_;
 }
@@ -344,7 +369,7 @@ void Simulation::detach(const Viewer* viewer) {
             auto v = w.lock();
             return !v || v.get() == viewer;
         });
-        std::erase_if(self->requests_, [&](const auto& r) { return r.second.expired(); });
+        std::erase_if(self->requests_, [&](const auto& r) { return r.second.viewer.expired(); });
         self->update_summary();
     });
 }
@@ -371,12 +396,16 @@ void Simulation::steer(std::shared_ptr<Viewer> viewer, net::Message m) {
 void Simulation::request_image(std::shared_ptr<Viewer> viewer, std::string format) {
     asio::post(strand_, [self = shared_from_this(), viewer, format] {
         if (self->finished_ || self->name_.empty()) return self->send_to(viewer, error_json("RequestImage: the simulation is not connected"));
+        auto now = std::chrono::steady_clock::now();
+        std::erase_if(self->requests_, [&](const auto& r) {
+            return r.second.viewer.expired() || now - r.second.at > std::chrono::milliseconds(self->settings_.request_timeout_ms);
+        });
         for (auto& [id, waiting] : self->requests_)
-            if (waiting.lock() == viewer) return self->send_to(viewer, error_json("RequestImage: an image requested earlier is still on its way"));
+            if (waiting.viewer.lock() == viewer) return self->send_to(viewer, error_json("RequestImage: an image requested earlier is still on its way"));
         if (self->requests_.size() >= 1024) return self->send_to(viewer, error_json("RequestImage: too many requests waiting"));
         uint32_t id = self->next_request_++;
         if (self->next_request_ == 0) self->next_request_ = 1;
-        self->requests_[id] = viewer;
+        self->requests_[id] = {viewer, now};
         self->queue(net::make_image_request({format, id}));
         self->send_to(viewer, {{"type", "Ack"}, {"seq", self->sent_}});
     });

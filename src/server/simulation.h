@@ -61,6 +61,7 @@ private:
     void write();
     void reply_error(const std::string& line);
     void finish(const std::string& why);
+    void release_buffers();
     void broadcast(const nlohmann::json& message);
     void send_to(const std::shared_ptr<Viewer>& viewer, const nlohmann::json& message);
     nlohmann::json simulation_message() const;
@@ -77,11 +78,15 @@ private:
     asio::steady_timer preview_timer_;
     asio::steady_timer introduction_timer_;  // a connection that never names itself is let go
 
-    std::array<uint8_t, 1 << 18> read_buffer_;
+    // Both are given back once the connection is finished and no read is under way: a finished
+    // simulation lives on while a viewer keeps its session (a browser tab left open).
+    std::vector<uint8_t> read_buffer_ = std::vector<uint8_t>(size_t(1) << 18);
     net::FrameDecoder decoder_;
+    bool reading_ = false;
     std::deque<std::shared_ptr<std::vector<uint8_t>>> outgoing_;
     size_t outgoing_bytes_ = 0;
     bool writing_ = false, close_after_write_ = false, finished_ = false;
+    bool goodbye_ = false;  // the simulation said it ended (CloseConnection, or SimState finished)
     std::string close_reason_;
     uint64_t sent_ = 0;  // messages queued to the simulation on this connection
     std::string peer_;
@@ -100,7 +105,11 @@ private:
     std::deque<std::chrono::steady_clock::time_point> frame_times_;  // the last second's
 
     std::vector<std::weak_ptr<Viewer>> viewers_;
-    std::map<uint32_t, std::weak_ptr<Viewer>> requests_;  // RequestImage numbers awaiting a frame
+    struct Request {
+        std::weak_ptr<Viewer> viewer;
+        std::chrono::steady_clock::time_point at;
+    };
+    std::map<uint32_t, Request> requests_;  // RequestImage numbers awaiting a frame
     uint32_t next_request_ = 1;
     int quality_;
     bool adaptive_ = true, previewing_ = false;

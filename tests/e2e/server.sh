@@ -1,24 +1,31 @@
 # Sourced by the end-to-end tests: a fresh WORK folder, cleanup of every started process, and
-# iris-server on free loopback ports. Sets server, sim_port, http_port and client() (steering with TOKEN).
+# iris-server on free loopback ports. Sets server, sim_port, http_port, server_pid and client()
+# (steering with TOKEN). `server_prefix` (an array, e.g. (taskset -c 1)) runs the server under a
+# command; `launch_server SIM_PORT HTTP_PORT` starts it again on given ports (a restart).
 #   start_server BUILD WORK TOKEN
 pids=()
+server_prefix=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   wait 2> /dev/null || true
 }
 trap cleanup EXIT
-start_server() {
-  local build=$1 work=$2 token=$3
-  rm -rf "$work"
-  mkdir -p "$work"
-  "$build/apps/iris-server" --sim-port 0 --http-port 0 --token "$token" > "$work/server.log" 2>&1 &
+launch_server() {
+  local log=$server_work/server.log
+  [ -f "$log" ] && cat "$log" >> "$server_work/server.log.old"
+  "${server_prefix[@]}" "$server_build/apps/iris-server" --sim-port "$1" --http-port "$2" --token "$client_token" > "$log" 2>&1 &
   server_pid=$!
   pids+=($server_pid)
-  for _ in $(seq 100); do grep -q '^http-port' "$work/server.log" && break; sleep 0.1; done
-  sim_port=$(awk '/^sim-port/ {print $2}' "$work/server.log")
-  http_port=$(awk '/^http-port/ {print $2}' "$work/server.log")
-  [ -n "$sim_port" ] && [ -n "$http_port" ] || { echo "FAIL: the server printed no ports"; exit 1; }
+  for _ in $(seq 100); do grep -q '^http-port' "$log" && break; sleep 0.1; done
+  sim_port=$(awk '/^sim-port/ {print $2}' "$log")
+  http_port=$(awk '/^http-port/ {print $2}' "$log")
+  [ -n "$sim_port" ] && [ -n "$http_port" ] || { echo "FAIL: the server printed no ports"; cat "$log"; exit 1; }
   server=http://127.0.0.1:$http_port
-  client_token=$token
 }
-client() { "$build/apps/iris-client" --server "$server" --token "$client_token" "$@"; }
+start_server() {
+  server_build=$1 server_work=$2 client_token=$3
+  rm -rf "$server_work"
+  mkdir -p "$server_work"
+  launch_server 0 0
+}
+client() { "$server_build/apps/iris-client" --server "$server" --token "$client_token" "$@"; }

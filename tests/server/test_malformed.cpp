@@ -102,7 +102,7 @@ TEST_F(Malformed, FromTheSimulationSide) {
     sim.send_bytes(header(uint32_t(MessageId::SceneState), 0x7fffffff));
     EXPECT_NE(error_from(sim).find("over the limit"), std::string::npos);
     EXPECT_TRUE(sim.closed_by_peer());
-    EXPECT_TRUE(eventually([&] { return listed("rawsim", "finished"); }));
+    EXPECT_TRUE(eventually([&] { return listed("rawsim", "lost"); }));
 
     // A frame cut short by a vanishing simulation.
     {

@@ -12,6 +12,7 @@
 
 #include "net/framing.h"
 #include "server_fixture.h"
+#include "socket_peer.h"
 #include "test_simulation.h"
 
 using namespace iris;
@@ -157,6 +158,85 @@ TEST_F(Server, FinishedSimulationStaysListedAndViewersAreTold) {
     // The name is free again for a new run.
     TestSimulation again(server->sim_port(), "ending");
     EXPECT_TRUE(eventually([&] { return listed("ending", "running"); }));
+}
+
+// A connection that ends without CloseConnection (a crash, a killed rank) is told apart from a run
+// that ended: the list says lost, and the viewers are told why.
+TEST_F(Server, SimulationWhoseConnectionDropsIsListedAsLost) {
+    auto crashing = std::make_unique<Peer>(Peer::connect_to(server->sim_port()));
+    ASSERT_TRUE(crashing->send(net::make_text(net::MessageId::VisName, "crashing")));
+    ASSERT_TRUE(crashing->receive(net::MessageId::StreamSettings).has_value());
+    auto v = viewer("crashing");
+    ASSERT_TRUE(v->receive_type("Simulation", 5s));
+    crashing.reset();  // the socket closes without a goodbye
+    auto closed = v->receive_type("Closed", 5s);
+    ASSERT_TRUE(closed);
+    EXPECT_NE(closed->value("message", "").find("without CloseConnection"), std::string::npos) << closed->dump();
+    EXPECT_TRUE(eventually([&] { return listed("crashing", "lost"); }));
+    // A run that said SimState finished before its connection went is finished, not lost.
+    auto ending = std::make_unique<Peer>(Peer::connect_to(server->sim_port()));
+    ASSERT_TRUE(ending->send(net::make_text(net::MessageId::VisName, "ending")));
+    ASSERT_TRUE(ending->send(net::make_sim_state({false, false, 10, true})));
+    ASSERT_TRUE(eventually([&] { return listed("ending", "finished"); }));
+    ending.reset();
+    EXPECT_TRUE(eventually([&] { return listed("ending", "finished") && !listed("ending", "lost"); }));
+}
+
+// A finished simulation whose viewers stay (a browser tab left open) keeps nothing of the server's:
+// its place under the connection limit is free for the next run at once.
+TEST_F(Server, FinishedSimulationGivesBackItsConnectionWhileViewersStay) {
+    server::Settings s = test_settings();
+    s.max_simulations = 1;
+    start(s);
+    std::vector<std::unique_ptr<server::ViewerClient>> staying;
+    for (int run = 0; run < 3; ++run) {
+        std::string name = "run-" + std::to_string(run);
+        auto sim = std::make_unique<TestSimulation>(server->sim_port(), name);
+        ASSERT_TRUE(eventually([&] { return listed(name); })) << name << " was not let in";
+        staying.push_back(viewer(name));
+        ASSERT_TRUE(staying.back()->receive_type("Simulation", 5s));
+        sim.reset();
+        ASSERT_TRUE(staying.back()->receive_type("Closed", 5s));
+        EXPECT_FALSE(staying.back()->closed());
+    }
+}
+
+// A simulation may drop a requested frame (its queue is bounded): the request is given up after a
+// while so that its client may ask again, and a late answer goes to nobody, not to every viewer.
+TEST_F(Server, UnansweredImageRequestIsGivenUp) {
+    server::Settings s = test_settings();
+    s.request_timeout_ms = 300;
+    start(s);
+    Peer sim = Peer::connect_to(server->sim_port());
+    ASSERT_TRUE(sim.send(net::make_text(net::MessageId::VisName, "dropping")));
+    ASSERT_TRUE(sim.receive(net::MessageId::StreamSettings).has_value());
+    auto asking = viewer("dropping", "");
+    auto other = viewer("dropping", "");
+    ASSERT_TRUE(asking->receive_type("Simulation", 5s));
+    ASSERT_TRUE(other->receive_type("Simulation", 5s));
+    const json request = {{"type", "RequestImage"}, {"value", {{"format", "png"}}}};
+    asking->send(request);
+    ASSERT_TRUE(asking->receive_type("Ack", 5s));
+    auto first = sim.receive(net::MessageId::RequestImage);
+    ASSERT_TRUE(first.has_value());
+    asking->send(request);
+    auto busy = asking->receive_type("Error", 5s);
+    ASSERT_TRUE(busy);
+    EXPECT_NE(busy->value("message", "").find("still on its way"), std::string::npos) << busy->dump();
+    std::this_thread::sleep_for(400ms);
+    asking->send(request);
+    EXPECT_TRUE(asking->receive_type("Ack", 5s));
+    // The answer to the first request comes after all: nobody gets it.
+    std::vector<uint8_t> rgb(16 * 16 * 3, 128);
+    net::ImageHeader h;
+    h.width = h.height = 16;
+    h.format = "png";
+    h.request = net::decode_image_request(*first).request;
+    std::vector<uint8_t> png = net::encode_png(rgb.data(), 16, 16);
+    h.bytes = png.size();
+    ASSERT_TRUE(sim.send(net::make_image(h, png)));
+    EXPECT_FALSE(other->receive_frame(500ms).has_value());
+    EXPECT_FALSE(asking->receive_frame(100ms).has_value());
 }
 
 TEST_F(Server, AnswersTheUdpList) {

@@ -191,4 +191,5 @@ test("gallery entries are checked", () => {
   assert.equal(checkEntry({ name: "" }), null);
   const e = checkEntry({ name: "lwfa", width: 320, height: -1, step: 3, state: "weird", viewers: 2, sources: ["E", 3] });
   assert.deepEqual(e, { name: "lwfa", width: 320, height: null, step: 3, state: "unknown", viewers: 2, sources: ["E"] });
+  assert.equal(checkEntry({ name: "crashed", state: "lost" }).state, "lost");
 });

@@ -14,7 +14,7 @@ export function checkEntry(e) {
     width: count(e.width),
     height: count(e.height),
     step: count(e.step),
-    state: ["running", "paused", "finished"].includes(e.state) ? e.state : "unknown",
+    state: ["running", "paused", "finished", "lost"].includes(e.state) ? e.state : "unknown",
     viewers: count(e.viewers),
     sources: Array.isArray(e.sources) ? e.sources.filter((s) => typeof s === "string").slice(0, 64) : [],
   };

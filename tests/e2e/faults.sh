@@ -1,0 +1,183 @@
+#!/bin/bash
+# Faults on loopback, with the real server, iris-sim under mpirun and clients (crowd.py, iris-client):
+#   server-restart   the server is killed (SIGKILL) mid-run and started again on the same ports: the
+#                    simulation goes on while it is away, reconnects, brings its steering state back,
+#                    the new server streams its frames again, and the run completes every step (its
+#                    diagnostics have a row for each) and is listed as finished.
+#   rank-killed      one rank of one of two simulations is killed: the server lists that one as lost,
+#                    tells its viewer (Closed), and goes on serving the other one.
+#   client-vanishes  clients reset or close their connection while a large frame (a requested PNG, or
+#                    a stream frame) is being written to them: the server, a steady viewer, a steering
+#                    client and the simulation carry on, and the server gives back their connections.
+#   faults.sh BUILD_DIR WORK_DIR FAULT
+set -euo pipefail
+build=$1
+work=$2
+fault=$3
+here=$(cd "$(dirname "$0")" && pwd)
+source "$here/server.sh"
+fail() {
+  echo "FAIL ($fault): $*"
+  echo "--- server log"; tail -20 "$work/server.log" || true
+  for log in "$work"/sim-*.log; do [ -f "$log" ] && { echo "--- $log"; tail -10 "$log"; }; done
+  exit 1
+}
+# run_sim NAME RANKS STEPS WIDTH HEIGHT [ARGS]: iris-sim in the background (sets sim_pid),
+# diagnostics every step.
+run_sim() {
+  local name=$1 ranks=$2 steps=$3 width=$4 height=$5
+  shift 5
+  mkdir -p "$work/out-$name"
+  mpirun --oversubscribe -np "$ranks" "$build/apps/iris-sim" --scenario "${scenario:-lwfa}" -d 1 "$ranks" 1 -g 16 64 16 -s "$steps" \
+    --output "$work/out-$name" --diag "$work/diag-$name.csv" --diag.period 1 --insitu.period 1 \
+    --insitu.serverport "$sim_port" --insitu.name "$name" --insitu.imagewidth "$width" --insitu.imageheight "$height" \
+    "$@" > "$work/sim-$name.log" 2>&1 &
+  sim_pid=$!
+  pids+=($sim_pid)
+}
+state_of() { client list 2> /dev/null | awk -v n="$1" '$1 == n {print $5}'; }
+wait_state() {  # NAME STATE SECONDS
+  for _ in $(seq $(($3 * 10))); do [ "$(state_of "$1")" = "$2" ] && return 0; sleep 0.1; done
+  return 1
+}
+steps_done() { echo $(( $(wc -l < "$work/diag-$1.csv") - 2 )); }
+stop_sim() {  # MPIRUN_PID: a clean stop, as Ctrl-C
+  kill -TERM $(pgrep -P "$1") 2> /dev/null || true
+  wait "$1" || fail "the simulation did not stop cleanly"
+}
+watch() {  # NAME SECONDS [ARGS]: a well-behaved viewer in the background (sets watch_pid)
+  local name=$1 seconds=$2
+  shift 2
+  python3 "$here/crowd.py" watch 127.0.0.1 "$http_port" "$name" "$work/watch-$name.json" "$seconds" "$@" \
+    > "$work/watch-$name.log" 2>&1 &
+  watch_pid=$!
+  pids+=($watch_pid)
+  for _ in $(seq 100); do grep -q 'first frame' "$work/watch-$name.log" && return 0; sleep 0.1; done
+  fail "the viewer of $name got no frame"
+}
+report() { python3 -c "import json, sys; print(json.load(open(sys.argv[1]))$2)" "$work/watch-$1.json"; }
+longest_gap() { report "$1" '["segments"]' | python3 -c "import ast, sys; print(max([g for _, g, _ in ast.literal_eval(sys.stdin.read())] or [99]))"; }
+check_steady() {  # NAME: its viewer kept getting frames (no gap over 5 s)
+  local gap
+  gap=$(longest_gap "$1")
+  awk "BEGIN {exit !($gap <= 5)}" || fail "the viewer of $1 went $gap s without a frame"
+  echo "$1: $(report "$1" '["frames"]') frames, longest gap $gap s"
+}
+
+start_server "$build" "$work" fault-token
+case "$fault" in
+server-restart)
+  steps=300
+  run_sim restart 4 "$steps" 160 120
+  mpirun_pid=$sim_pid
+  wait_state restart running 60 || fail "the simulation never appeared in the server's list"
+  client --sim restart send BackgroundColor 0.3 0.6 0.9 > /dev/null || fail "steering failed before the restart"
+  watch restart 60
+  first_watch=$watch_pid
+  for _ in $(seq 600); do [ "$(steps_done restart)" -ge $((steps / 8)) ] && break; sleep 0.1; done
+  kill -KILL "$server_pid"
+  wait "$server_pid" 2> /dev/null || true
+  at_kill=$(steps_done restart)
+  sleep 2
+  while_away=$(steps_done restart)
+  [ "$while_away" -gt "$at_kill" ] || fail "the simulation stopped stepping while the server was away ($at_kill -> $while_away)"
+  launch_server "$sim_port" "$http_port"
+  wait_state restart running 15 || fail "the simulation did not reconnect to the restarted server (step $(steps_done restart) of $steps)"
+  at_reconnect=$(steps_done restart)
+  [ "$at_reconnect" -lt "$steps" ] || fail "the run ended before it reconnected; give it more steps"
+  wait "$first_watch" || true
+  watch restart 120
+  wait "$mpirun_pid" || fail "the simulation failed after the restart"
+  wait "$watch_pid" || true
+  # Every step is in the diagnostics, once and in order.
+  python3 - "$work/diag-restart.csv" "$steps" << 'EOF' || fail "the diagnostics are incomplete"
+import sys
+rows = [line.split(",")[0] for line in open(sys.argv[1]).read().splitlines()[1:]]
+want = [str(s) for s in range(int(sys.argv[2]) + 1)]
+if rows != want:
+    missing = sorted(set(want) - set(rows), key=int)[:10]
+    raise SystemExit(f"{len(rows)} rows for {len(want)} steps; missing {missing}")
+EOF
+  after=$(report restart '["first_step"]')
+  [ "$after" != None ] && [ "$after" -ge "$at_kill" ] || fail "the restarted server streamed no new frames (first step $after, killed at $at_kill)"
+  report restart '["backgrounds"]' | grep -q '0.3, 0.6, 0.9' || fail "the steering state did not come back with the reconnection: $(report restart '["backgrounds"]')"
+  [ "$(report restart '["closed"]')" != "[]" ] || fail "the viewer of the restarted server was not told that the run ended"
+  wait_state restart finished 5 || fail "the restarted server does not list the run as finished: $(client list)"
+  echo "PASS: killed at step $at_kill, stepped on to $while_away while away, reconnected by step $at_reconnect, all $steps steps in the diagnostics, frames from step $after on from the new server"
+  ;;
+rank-killed)
+  run_sim steady 2 100000 160 120
+  steady_pid=$sim_pid
+  run_sim doomed 4 100000 160 120
+  doomed_pid=$sim_pid
+  wait_state steady running 60 && wait_state doomed running 60 || fail "the simulations never appeared: $(client list)"
+  watch doomed 60
+  doomed_watch=$watch_pid
+  watch steady 12
+  steady_watch=$watch_pid
+  victim=
+  for p in $(pgrep -P "$doomed_pid"); do
+    tr '\0' '\n' < /proc/$p/environ | grep -qx 'OMPI_COMM_WORLD_RANK=2' && victim=$p
+  done
+  [ -n "$victim" ] || fail "no rank 2 among the processes of mpirun $doomed_pid"
+  sleep 1
+  kill -KILL "$victim"
+  killed_at=$(date +%s.%N)
+  wait "$doomed_pid" && fail "mpirun reported success after a rank was killed"
+  wait_state doomed lost 15 || fail "the server does not list the simulation as lost: $(client list)"
+  wait "$doomed_watch" || true
+  told=$(report doomed '["closed"]')
+  [ "$told" != "[]" ] || fail "the viewer of the killed simulation was not told (Closed): $(cat "$work/watch-doomed.log")"
+  # The other simulation is still served: it steps on, its viewer kept getting frames, a new one gets one.
+  before=$(client list | awk '$1 == "steady" {print $4}')
+  sleep 2
+  after=$(client list | awk '$1 == "steady" {print $4}')
+  [ "$(state_of steady)" = running ] && [ "$after" -gt "$before" ] || fail "the other simulation is not served ($before -> $after, $(state_of steady))"
+  client --sim steady save --frames 2 --out "$work/steady-frames" > /dev/null || fail "no frames of the other simulation after the kill"
+  client --sim steady send BackgroundColor 0.1 0.2 0.3 > /dev/null || fail "the other simulation cannot be steered after the kill"
+  wait "$steady_watch" || true
+  check_steady steady
+  stop_sim "$steady_pid"
+  wait_state steady finished 10 || fail "the other simulation is not listed as finished after its clean stop: $(client list)"
+  echo "PASS: rank 2 of 4 killed; listed as lost and its viewer told: $told; the other simulation stepped $before -> $after and was served"
+  ;;
+client-vanishes)
+  # The current density of a thermal plasma, opaque: noise, a PNG that compresses badly, far larger
+  # than a socket's buffers.
+  echo '{"step": 2, "sources": [{"name": "J_magnitude", "transfer_function": {"colormap": "viridis", "opacity": 0.6}}]}' > "$work/noisy.json"
+  scenario=thermal run_sim big 2 100000 640 480 --insitu.scene "$work/noisy.json"
+  big_pid=$sim_pid
+  wait_state big running 60 || fail "the simulation never appeared"
+  files_before=$(ls /proc/$server_pid/fd | wc -l)
+  watch big 12
+  steady_watch=$watch_pid
+  python3 "$here/crowd.py" vanish 127.0.0.1 "$http_port" big 30 > "$work/vanish.log" 2>&1 &
+  vanish_pid=$!
+  pids+=($vanish_pid)
+  python3 "$here/bad_viewer.py" 127.0.0.1 "$http_port" big flap 8 > "$work/flap.log" 2>&1 &
+  flap_pid=$!
+  pids+=($flap_pid)
+  for i in $(seq 5); do
+    client --sim big send Weighting "0.$i" > /dev/null || fail "a steering message failed while clients vanished"
+    sleep 1
+  done
+  wait "$vanish_pid" || fail "the vanishing client failed: $(tail -3 "$work/vanish.log")"
+  size=$(sed -n 's/.*frame of \([0-9]*\) bytes.*/\1/p' "$work/vanish.log")
+  [ "${size:-0}" -ge 100000 ] || fail "the requested frames ($size bytes) are too small to be cut in the middle of a write"
+  wait "$flap_pid" || fail "the flapping client failed: $(tail -3 "$work/flap.log")"
+  kill -0 "$server_pid" || fail "the server died"
+  [ "$(state_of big)" = running ] || fail "the simulation is no longer served"
+  client --sim big save --frames 1 --out "$work/after" > /dev/null || fail "no frame after the vanishing clients"
+  wait "$steady_watch" || true
+  check_steady big
+  for _ in $(seq 50); do [ "$(ls /proc/$server_pid/fd | wc -l)" -le "$files_before" ] && break; sleep 0.1; done
+  files=$(ls /proc/$server_pid/fd | wc -l)
+  [ "$files" -le "$files_before" ] || fail "the server holds $files files, $files_before before the clients came"
+  stop_sim "$big_pid"
+  wait_state big finished 10 || fail "the run is not listed as finished: $(client list)"
+  echo "PASS: $(tail -1 "$work/vanish.log"); $(grep -c 'opened and dropped' "$work/flap.log") stream frames cut; the server, a steady viewer and steering carried on"
+  ;;
+*)
+  fail "unknown fault $fault (server-restart, rank-killed, client-vanishes)"
+  ;;
+esac

@@ -78,6 +78,9 @@ if [ "$quick" = 1 ]; then
 else
   backend=()
   if command -v nvidia-smi > /dev/null && nvidia-smi -L > /dev/null 2>&1; then
+    # Named, not left to each tool's default: iris-sim runs on the CPU unless told (the plugin
+    # renders where the fields are), iris-bench on the GPU when there is one.
+    backend=(--backend cuda)
     card=$(nvidia-smi --query-gpu=name --format=csv,noheader | head -1)
     clocks=$(nvidia-smi --query-gpu=driver_version,clocks.max.sm --format=csv,noheader | head -1)
   else
@@ -127,7 +130,8 @@ else
   strong_args=() composite_sizes=1024x1024,1600x1200,1920x1080
   # The thesis's interactivity test: LWFA on 256x1024x256, here on one rank holding the device (the
   # production layout: one rank per GPU; the thesis spread this grid over 64 GPUs).
-  sim_grid=(256 1024 256) latency_sizes="512x512 1024x1024 1920x1080" latency_count=50 insitu_image=(1024 1024)
+  read -r -a sim_grid <<< "${IRIS_BENCH_SIM_GRID:-256 1024 256}"
+  latency_sizes="512x512 1024x1024 1920x1080" latency_count=50 insitu_image=(1024 1024)
   insitu_steps=70 warm_steps=10
   # Weak scaling: one 128^3 brick per rank, the ranks along y (the laser axis).
   weak_brick=(128 128 128) weak_image=(1024 1024) weak_steps=40 pic_set=all

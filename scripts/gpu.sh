@@ -12,8 +12,10 @@
 #                               take: give it a call of its own); fresh: forget earlier parts
 #                               (default: tests)
 # Logs go to $OUT (the device tool's folder that comes back) or ./gpu-logs; bench-all's parts, its
-# PERFORMANCE-report.md and figures to $OUT/report, and they stay in .gpu/report between calls to a
-# warm machine (so a report can be finished over several calls).
+# PERFORMANCE-report.md and figures to $OUT/report.tgz (one archive: the tool returns a limited
+# number of files), and they stay in .gpu/report between calls to a warm machine (so a report can
+# be finished over several calls). Here: tar -xzf OUT/report.tgz; python3 bench/splice_report.py
+# report docs/PERFORMANCE.md.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -92,6 +94,9 @@ run)
     cp -r .gpu/report/. "$logs/report/"
     scripts/bench-all.sh --build .gpu/build "${only[@]}" "$logs/report" || status=$?
     rm -rf .gpu/report && cp -r "$logs/report" .gpu/report
+    # The device tool returns only so many files from $OUT: the whole report folder travels as one
+    # archive, and the page itself beside it.
+    (cd "$logs" && tar -czf report.tgz report && cp report/PERFORMANCE-report.md . 2> /dev/null; rm -rf report)
   fi
   exit $status
   ;;

@@ -72,6 +72,16 @@ def plugin_summary(path):
     return found
 
 
+def with_plugin_and_sets(record, options, sets):
+    """The record with the plugin's summary from --log (if it has one) and the --set values."""
+    if "--log" in options:
+        summary = plugin_summary(options["--log"])
+        if summary:
+            record["plugin"] = summary
+    record.update(sets)
+    return record
+
+
 def take_options(args, names, flags=()):
     """--name value options (and bare flags) out of args; the rest stays positional."""
     options, positional, sets = {}, [], []
@@ -135,12 +145,7 @@ def steps(args):
     record = {"part": options["--part"], "steps": len(timed), "warmup": skip,
               "sim_ms": spread([s for s, _ in timed]), "plugins_ms": spread([p for _, p in timed]),
               "step_ms": spread([s + p for s, p in timed])}
-    if "--log" in options:
-        summary = plugin_summary(options["--log"])
-        if summary:
-            record["plugin"] = summary
-    record.update(sets)
-    return record
+    return with_plugin_and_sets(record, options, sets)
 
 
 # iris-client latency (apps/iris-client.cpp).
@@ -155,12 +160,7 @@ def latency(args):
     record = {"part": "latency", "count": int(m.group(1)),
               "ms": {"median": float(m.group(2)), "p95": float(m.group(3)), "min": float(m.group(4)),
                      "max": float(m.group(5)), "n": int(m.group(1))}}
-    if "--log" in options:
-        summary = plugin_summary(options["--log"])
-        if summary:
-            record["plugin"] = summary
-    record.update(sets)
-    return record
+    return with_plugin_and_sets(record, options, sets)
 
 
 def fps(args):

@@ -44,11 +44,15 @@ Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& s
 }
 
 void Simulation::start() {
-    asio::post(strand_, [self = shared_from_this()] { self->read(); });
-    introduction_timer_.expires_after(std::chrono::milliseconds(settings_.introduction_timeout_ms));
-    introduction_timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
-        if (ec || self->finished_ || !self->name_.empty()) return;
-        self->finish("no VisName within " + std::to_string(self->settings_.introduction_timeout_ms) + " ms; closed");
+    // Everything touching the timer or the socket runs on the strand: the read may finish this
+    // connection (a name in use) on another thread before start() would have armed the timer.
+    asio::post(strand_, [self = shared_from_this()] {
+        self->introduction_timer_.expires_after(std::chrono::milliseconds(self->settings_.introduction_timeout_ms));
+        self->introduction_timer_.async_wait([self](boost::system::error_code ec) {
+            if (ec || self->finished_ || !self->name_.empty()) return;
+            self->finish("no VisName within " + std::to_string(self->settings_.introduction_timeout_ms) + " ms; closed");
+        });
+        self->read();
     });
 }
 

@@ -199,9 +199,10 @@ json message_for(const std::vector<std::string>& words) {
     return m;
 }
 
-// The answer to one message: "ack N" on stdout, or the server's error line.
-int send(iris::server::ViewerClient& client, const json& message) {
-    client.send(message);
+// Waits for the Ack of the message just sent and returns its number; frames and other texts on
+// the way are dropped. An Error refuses the message, except, where `own_reports_refuse` is false,
+// those the simulation sends of its own accord ("simulation: frame skipped ...").
+uint64_t await_ack(iris::server::ViewerClient& client, const std::string& what, bool own_reports_refuse) {
     auto deadline = std::chrono::steady_clock::now() + 10s;
     while (std::chrono::steady_clock::now() < deadline) {
         auto in = client.receive(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
@@ -209,14 +210,19 @@ int send(iris::server::ViewerClient& client, const json& message) {
         if (!in->text) continue;
         json j = json::parse(in->data, nullptr, false);
         std::string type = j.is_object() ? j.value("type", "") : "";
-        if (type == "Ack") {
-            std::printf("ack %llu\n", (unsigned long long)j["seq"].get<uint64_t>());
-            return 0;
-        }
-        if (type == "Error") throw Error("refused: " + j.value("message", "?"));
+        if (type == "Ack") return j["seq"].get<uint64_t>();
+        if (type == "Error" && (own_reports_refuse || j.value("message", "").rfind("simulation: ", 0) != 0))
+            throw Error(what + "refused: " + j.value("message", "?"));
         if (type == "Closed") throw Error("the simulation ended: " + j.value("message", ""));
     }
-    throw Error(client.closed() ? "the server closed the session" : "no answer from the server within 10 s");
+    throw Error(client.closed() ? "the server closed the session" : what + "no answer from the server within 10 s");
+}
+
+// The answer to one message: "ack N" on stdout, or the server's error line.
+int send(iris::server::ViewerClient& client, const json& message) {
+    client.send(message);
+    std::printf("ack %llu\n", (unsigned long long)await_ack(client, "", true));
+    return 0;
 }
 
 iris::net::RgbImage decode(const iris::server::ClientFrame& f) {
@@ -381,20 +387,9 @@ std::array<double, 3> rotate_about(std::array<double, 3> v, std::array<double, 3
     return {v[0] * c + x[0] * s + k[0] * d, v[1] * c + x[1] * s + k[1] * d, v[2] * c + x[2] * s + k[2] * d};
 }
 
-// Waits for the Ack of a Quality message; frames and other texts on the way are dropped.
 void set_quality(iris::server::ViewerClient& client, int quality, bool adaptive) {
     client.send({{"type", "Quality"}, {"value", {{"quality", quality}, {"adaptive", adaptive}}}});
-    auto deadline = std::chrono::steady_clock::now() + 10s;
-    while (std::chrono::steady_clock::now() < deadline) {
-        auto in = client.receive(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
-        if (!in) break;
-        if (!in->text) continue;
-        json j = json::parse(in->data, nullptr, false);
-        std::string type = j.is_object() ? j.value("type", "") : "";
-        if (type == "Ack") return;
-        if (type == "Error" && j.value("message", "").rfind("simulation: ", 0) != 0) throw Error("Quality refused: " + j.value("message", "?"));
-    }
-    throw Error("Quality: no answer from the server within 10 s");
+    await_ack(client, "Quality: ", false);
 }
 
 int fps(iris::server::ViewerClient& client, const Options& o) {

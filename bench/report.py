@@ -175,6 +175,13 @@ class Report:
         if part in self.errors:
             self.add("*Part of this measurement failed:* %s; the rows above are what completed.\n" % self.errors[part])
 
+    def analysis(self, notes, part=None):
+        """A section's closing: its analysis as a list, then whether part of its measurement failed."""
+        if notes:
+            self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
+        if part:
+            self.note_failure(part)
+
     def figure(self, name, title, part, repeats, xlabel, ylabel, series, **options):
         caption = self.provenance(part, repeats)
         second = "median, bars min-max"
@@ -317,8 +324,7 @@ class Report:
         elif notes:
             notes.append("CPU backend: no texture units; the derived copy is sampled in software on %s threads." %
                          self.ceilings.get("cpu_threads", "the"))
-        self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
-        self.note_failure("7.1")
+        self.analysis(notes, "7.1")
 
     # Table 7.2 --------------------------------------------------------------------------------------
     def section_72(self):
@@ -357,8 +363,7 @@ class Report:
             (" (%.0f–%.0f %% of the texture units' rate at 2.5 passes per sample)" %
              (100 * min(rates) * 2.5 / self.texture_rate(), 100 * max(rates) * 2.5 / self.texture_rate()))
             if self.texture_rate() and rows[0]["sampling"] == "texture" else ""))
-        self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
-        self.note_failure("7.2")
+        self.analysis(notes, "7.2")
 
     # The 1080p target -----------------------------------------------------------------------------------
     def section_target(self):
@@ -397,9 +402,7 @@ class Report:
                 p = by.get("preview/%d" % f)
                 if p:
                     notes.append("Preview at factor %d costs 1/%.0f of the full frame." % (f, t["ms"]["median"] / p["ms"]["median"]))
-        if notes:
-            self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
-        self.note_failure("target")
+        self.analysis(notes, "target")
 
     # Table 7.3 --------------------------------------------------------------------------------------------
     def section_73(self):
@@ -452,7 +455,7 @@ class Report:
             notes.append("With one GPU per rank, the ray casting would follow the slowest brick's samples at the one-rank "
                          "rate (%ssamples/s): %.2f ms at %d ranks, the \"predicted\" column." %
                          (rate(rate1 * 1e3), last["samples_slowest_rank"] / rate1, last["ranks"]))
-        self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
+        self.analysis(notes)
         self.add("Plan for several GPUs: on a machine with G GPUs (e.g. the 2-, 4- or 8-GPU H100 hosts) run "
                  "`scripts/bench-all.sh --gpus G --only 7.3,7.4,weak OUTDIR`: every rank then sees one GPU "
                  "(`CUDA_VISIBLE_DEVICES` from its local rank, scripts/gpu-per-rank.sh), so each brick has a "
@@ -576,8 +579,7 @@ class Report:
                              (size_text(image), pts[0][1], pts[0][0], pts[-1][1], pts[-1][0],
                               "the thesis: %s–%s ms, flat over 4–64 GPUs" % (num(min(thesis.values())), num(max(thesis.values())))
                               if thesis else "the thesis did not measure this size"))
-        self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
-        self.note_failure("7.4")
+        self.analysis(notes, "7.4")
 
     # Latency ------------------------------------------------------------------------------------------------
     def section_latency(self):
@@ -645,9 +647,7 @@ class Report:
                      "by bench/web/fps.sh; docs/PERFORMANCE.md).\n" % (fps_rows[0]["rate_hz"], fps_rows[0]["seconds"]))
             self.add(table(["frames", "size", "median frames/s", "min–max", "decode ms", "kB per frame", "commands", "goal"],
                            out) + "\n")
-        if notes:
-            self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
-        self.note_failure("latency")
+        self.analysis(notes, "latency")
 
     # In situ overhead -----------------------------------------------------------------------------------------
     def section_insitu(self):
@@ -696,7 +696,7 @@ class Report:
                 period = math.ceil(every["plugins_ms"]["median"] / (0.1 * base["step_ms"]["median"]))
                 notes.append("At this cost a frame every %d steps keeps the overhead under 10 %%; every step needs a frame "
                              "in %.2f ms." % (period, 0.1 * base["step_ms"]["median"]))
-            self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
+            self.analysis(notes)
         self.note_failure("insitu")
 
     # Weak scaling ------------------------------------------------------------------------------------------
@@ -785,9 +785,7 @@ class Report:
             notes.append("The visualization's share grows with log2 P and is bounded by the bytes: at 4096 GPUs a %s "
                          "frame every step adds %.1f ms to a %.1f ms step; sparse runs (table 7.4) send less than the bound." %
                          (size_text((w, h)), model(4096)[1], sim1))
-        if notes:
-            self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
-        self.note_failure("weak")
+        self.analysis(notes, "weak")
 
     # PIC ------------------------------------------------------------------------------------------------------
     def section_pic(self):
@@ -820,8 +818,7 @@ class Report:
                          (r["load"], r["ppc"], v, "within" if v <= PIC_TARGET_NS else "%.1f× over" % (v / PIC_TARGET_NS),
                           PIC_TARGET_NS, "; with many particles per cell the deposition's atomics on the same cells "
                           "serialise, so per-tile accumulation in shared memory is the next step" if r["ppc"] >= 10 and v > PIC_TARGET_NS else ""))
-        self.add("Analysis:\n\n" + "\n".join("- " + n for n in notes) + "\n")
-        self.note_failure("pic")
+        self.analysis(notes, "pic")
 
     def write(self):
         cards = sorted({m.get("card", "?") for m in self.meta.values()})

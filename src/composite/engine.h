@@ -167,28 +167,32 @@ LocalImage run(MPI_Comm comm, Store& store, int width, int height, const std::ve
 
     // Gather the regions (dense float32 records, or finished bytes) on the display rank, or everywhere.
     auto t1 = std::chrono::steady_clock::now();
-    if (rgb8) {
+    const bool receives = options.to_all || rank == options.display_rank;
+    const long long mine = active ? region.hi - region.lo : 0;
+    // What the float records would have sent: the figure the finished bytes are compared with.
+    local.bytes_dense += mine * layout.floats_per_pixel * 4 * (options.to_all ? size - 1 : (rank != options.display_rank));
+    // Every pixel of the final image lies in exactly one rank's region, `per_pixel` elements each.
+    auto gather = [&](const void* send, int per_pixel, MPI_Datatype type, int element_bytes, void* into) {
         std::vector<int> counts(size, 0), displacements(size, 0);
         for (int v = 0; v < virtual_count; ++v) {
             Region g = final_region(pixels, rounds, v);
             int owner = order[first_position_of(v)];
-            counts[owner] = int((g.hi - g.lo) * 3);
-            displacements[owner] = int(g.lo * 3);
+            counts[owner] = int((g.hi - g.lo) * per_pixel);
+            displacements[owner] = int(g.lo * per_pixel);
         }
-        int send_count = active ? int((region.hi - region.lo) * 3) : 0;
-        const uint8_t* send = active ? store.rgb8_on_host(region, background) : nullptr;
-        bool receives = options.to_all || rank == options.display_rank;
-        rgb8->resize(receives ? size_t(pixels) * 3 : 0);
+        int send_count = int(mine * per_pixel);
         if (options.to_all) {
-            MPI_Allgatherv(send, send_count, MPI_BYTE, rgb8->data(), counts.data(), displacements.data(), MPI_BYTE, comm);
-            local.bytes_sent += (long long)send_count * (size - 1);
+            MPI_Allgatherv(send, send_count, type, into, counts.data(), displacements.data(), type, comm);
+            local.bytes_sent += (long long)send_count * element_bytes * (size - 1);
         } else {
-            MPI_Gatherv(send, send_count, MPI_BYTE, receives ? rgb8->data() : nullptr, counts.data(), displacements.data(),
-                        MPI_BYTE, options.display_rank, comm);
-            if (rank != options.display_rank) local.bytes_sent += send_count;
+            MPI_Gatherv(send, send_count, type, receives ? into : nullptr, counts.data(), displacements.data(), type,
+                        options.display_rank, comm);
+            if (rank != options.display_rank) local.bytes_sent += (long long)send_count * element_bytes;
         }
-        local.bytes_dense += (long long)(region.hi - region.lo) * layout.floats_per_pixel * 4 * active *
-                             (options.to_all ? size - 1 : (rank != options.display_rank));
+    };
+    if (rgb8) {
+        rgb8->resize(receives ? size_t(pixels) * 3 : 0);
+        gather(active ? store.rgb8_on_host(region, background) : nullptr, 3, MPI_BYTE, 1, rgb8->data());
         local.gather_ms = ms_since(t1);
         if (stats) *stats = local;
         LocalImage shape;
@@ -198,17 +202,8 @@ LocalImage run(MPI_Comm comm, Store& store, int width, int height, const std::ve
         return shape;
     }
     const int r = layout.floats_per_pixel;
-    std::vector<int> counts(size, 0), displacements(size, 0);
-    for (int v = 0; v < virtual_count; ++v) {
-        Region g = final_region(pixels, rounds, v);
-        int owner = order[first_position_of(v)];
-        counts[owner] = int((g.hi - g.lo) * r);
-        displacements[owner] = int(g.lo * r);
-    }
-    int send_count = active ? int((region.hi - region.lo) * r) : 0;
     const float* send = active ? store.records_on_host(region) : nullptr;
     LocalImage result;
-    bool receives = options.to_all || rank == options.display_rank;
     // Every pixel of the final image lies in exactly one rank's region: no need to clear it first.
     // Alpha gathers straight into the result's RGBA; iso and mip through interleaved records.
     std::vector<float> gathered;
@@ -226,15 +221,7 @@ LocalImage run(MPI_Comm comm, Store& store, int width, int height, const std::ve
             into = gathered.data();
         }
     }
-    if (options.to_all) {
-        MPI_Allgatherv(send, send_count, MPI_FLOAT, into, counts.data(), displacements.data(), MPI_FLOAT, comm);
-        local.bytes_sent += (long long)send_count * 4 * (size - 1);
-    } else {
-        MPI_Gatherv(send, send_count, MPI_FLOAT, into, counts.data(), displacements.data(), MPI_FLOAT,
-                    options.display_rank, comm);
-        if (rank != options.display_rank) local.bytes_sent += (long long)send_count * 4;
-    }
-    local.bytes_dense += (long long)send_count * 4 * (options.to_all ? size - 1 : (rank != options.display_rank));
+    gather(send, r, MPI_FLOAT, 4, into);
     if (receives && layout.mode != Mode::alpha) result = image_from_records(layout, width, height, gathered.data());
     local.gather_ms = ms_since(t1);
     if (stats) *stats = local;

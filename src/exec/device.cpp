@@ -228,18 +228,31 @@ double Stopwatch::stop_ms() {
 }
 
 #if defined(IRIS_HAVE_CUDA)
-Texture Texture::volume(const float* device_values, int nx, int ny, int nz, bool linear) {
+namespace {
+void copy_into_array(cudaArray_t array, const float* values, int nx, int ny, int nz, long long row_pitch, long long slice_rows) {
+    if (row_pitch == 0) row_pitch = nx;
+    if (slice_rows == 0) slice_rows = ny;
+    if (row_pitch < nx || slice_rows < ny) throw Error("Texture: rows or slices shorter than the volume");
+    cudaMemcpy3DParms copy{};
+    copy.srcPtr = make_cudaPitchedPtr(const_cast<float*>(values), size_t(row_pitch) * sizeof(float), size_t(nx), size_t(slice_rows));
+    copy.dstArray = array;
+    copy.extent = make_cudaExtent(nx, ny, nz);
+    copy.kind = cudaMemcpyDeviceToDevice;
+    IRIS_CUDA_CHECK(cudaMemcpy3D(&copy));
+}
+}  // namespace
+
+Texture Texture::volume(const float* device_values, int nx, int ny, int nz, bool linear, long long row_pitch, long long slice_rows) {
     Texture texture;
     cudaChannelFormatDesc format = cudaCreateChannelDesc<float>();
     cudaArray_t array = nullptr;
     IRIS_CUDA_CHECK(cudaMalloc3DArray(&array, &format, make_cudaExtent(nx, ny, nz)));
     texture.array_ = array;
-    cudaMemcpy3DParms copy{};
-    copy.srcPtr = make_cudaPitchedPtr(const_cast<float*>(device_values), size_t(nx) * sizeof(float), nx, ny);
-    copy.dstArray = array;
-    copy.extent = make_cudaExtent(nx, ny, nz);
-    copy.kind = cudaMemcpyDeviceToDevice;
-    IRIS_CUDA_CHECK(cudaMemcpy3D(&copy));
+    texture.nx_ = nx;
+    texture.ny_ = ny;
+    texture.nz_ = nz;
+    texture.linear_ = linear;
+    copy_into_array(array, device_values, nx, ny, nz, row_pitch, slice_rows);
     cudaResourceDesc resource{};
     resource.resType = cudaResourceTypeArray;
     resource.res.array.array = array;
@@ -252,6 +265,11 @@ Texture Texture::volume(const float* device_values, int nx, int ny, int nz, bool
     IRIS_CUDA_CHECK(cudaCreateTextureObject(&handle, &resource, &description, nullptr));
     texture.handle_ = handle;
     return texture;
+}
+
+void Texture::refill(const float* device_values, long long row_pitch, long long slice_rows) {
+    if (!array_ || nx_ == 0) throw Error("Texture::refill: not a volume texture");
+    copy_into_array(static_cast<cudaArray_t>(array_), device_values, nx_, ny_, nz_, row_pitch, slice_rows);
 }
 
 Texture Texture::table(const void* device_float4, int width, int height) {
@@ -281,8 +299,11 @@ Texture::~Texture() {
     if (array_) cudaFreeArray(static_cast<cudaArray_t>(array_));
 }
 #else
-Texture Texture::volume(const float*, int, int, int, bool) {
+Texture Texture::volume(const float*, int, int, int, bool, long long, long long) {
     throw Error("Texture::volume: hardware textures need the CUDA backend");
+}
+void Texture::refill(const float*, long long, long long) {
+    throw Error("Texture::refill: hardware textures need the CUDA backend");
 }
 Texture Texture::table(const void*, int, int) {
     throw Error("Texture::table: hardware textures need the CUDA backend");

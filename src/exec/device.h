@@ -164,8 +164,18 @@ class Texture {
 public:
     Texture() = default;
     // A 3D float texture of nx*ny*nz values from device memory (x fastest), linear or point filtered,
-    // unnormalised coordinates, clamped addressing.
-    static Texture volume(const float* device_values, int nx, int ny, int nz, bool linear);
+    // unnormalised coordinates, clamped addressing. The values' rows lie `row_pitch` floats apart
+    // and their slices `slice_rows` rows apart (0: nx and ny), so that a brick inside a larger
+    // allocation is copied as it is stored.
+    static Texture volume(const float* device_values, int nx, int ny, int nz, bool linear, long long row_pitch = 0,
+                          long long slice_rows = 0);
+    // New values of the same shape into the same array: a new time step costs a copy, not an
+    // allocation and a free (which waits for the whole device).
+    void refill(const float* device_values, long long row_pitch = 0, long long slice_rows = 0);
+    bool holds(int nx, int ny, int nz, bool linear) const {
+        return array_ && nx == nx_ && ny == ny_ && nz == nz_ && linear == linear_;
+    }
+    size_t bytes() const { return array_ ? size_t(nx_) * ny_ * nz_ * sizeof(float) : 0; }
     // A 2D float4 texture of width*height texels from device memory, linear filtering.
     static Texture table(const void* device_float4, int width, int height);
     Texture(const Texture&) = delete;
@@ -184,9 +194,15 @@ private:
     void swap(Texture& other) {
         std::swap(handle_, other.handle_);
         std::swap(array_, other.array_);
+        std::swap(nx_, other.nx_);
+        std::swap(ny_, other.ny_);
+        std::swap(nz_, other.nz_);
+        std::swap(linear_, other.linear_);
     }
     uint64_t handle_ = 0;
     void* array_ = nullptr;  // cudaArray_t
+    int nx_ = 0, ny_ = 0, nz_ = 0;  // a volume's shape (0 for a table)
+    bool linear_ = false;
 };
 
 }  // namespace iris

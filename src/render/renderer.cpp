@@ -90,8 +90,10 @@ void launch_raycast(Backend backend, int blocks_per_sm, Mode mode, const RenderP
 
 }  // namespace
 
-// What a source derives from its field, kept until the data change.
+// What a source derives from its field. Stale after the data change: its memory is refilled by the
+// next prepare of the same source, or freed at the change after that if nothing asked for it.
 struct Renderer::Prepared {
+    bool current = true;
     Sampling sampling = Sampling::direct;
     FieldView field;
     Expression expression;
@@ -99,8 +101,12 @@ struct Renderer::Prepared {
     Buffer<float> dense;  // the derived scalar over the stored cells (derived sampling)
     Texture texture;      // the same in a 3D texture (texture sampling; dense is released)
     BlockLayout layout;
-    Buffer<float> touched_min, touched_max;
+    Buffer<float> touched_min, touched_max, interior_min, interior_max;
     std::pair<float, float> range{0, 0};
+    size_t bytes() const {
+        return dense.bytes() + texture.bytes() + touched_min.bytes() + touched_max.bytes() + interior_min.bytes() +
+               interior_max.bytes();
+    }
 };
 
 // What a transfer function becomes on the device, kept until it changes.
@@ -158,11 +164,36 @@ void Renderer::set_field(const std::string& name, const FieldView& view) {
             throw Error("field '" + name + "': stored cells do not cover the brick and one guard layer");
     }
     fields_[name] = view;
-    for (auto it = prepared_.begin(); it != prepared_.end();)
-        it = it->first.rfind(name + "|", 0) == 0 ? prepared_.erase(it) : std::next(it);
+    for (auto& [key, p] : prepared_)
+        if (key.rfind(name + "|", 0) == 0) p->current = false;
 }
 
-void Renderer::data_changed() { prepared_.clear(); }
+void Renderer::data_changed() {
+    // What no render asked for since the last change goes; the rest waits to be refilled in place.
+    for (auto it = prepared_.begin(); it != prepared_.end();) {
+        if (!it->second->current) {
+            it = prepared_.erase(it);
+        } else {
+            it->second->current = false;
+            ++it;
+        }
+    }
+}
+
+namespace {
+// Rows and slices of a one-component view as a pitched copy reads them, if it is stored that way.
+bool pitched_rows(const FieldView& f, long long& row_pitch, long long& slice_rows) {
+    if (f.components != 1 || f.stride_x != 1 || f.stride_y < f.extent.x || f.stride_z % f.stride_y != 0) return false;
+    row_pitch = f.stride_y;
+    slice_rows = f.stride_z / f.stride_y;
+    return slice_rows >= f.extent.y;
+}
+
+template <class T>
+void ensure_size(Buffer<T>& buffer, Backend backend, size_t count) {
+    if (buffer.size() != count || buffer.backend() != backend) buffer = Buffer<T>(backend, count);
+}
+}  // namespace
 
 Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     const SourceSpec& spec = scene.sources[index];
@@ -176,11 +207,15 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     Expression expression = parse_expression(spec.expression, key_name + ".expression");
     validate_expression(expression, field->second.components, key_name + ".expression");
 
-    Sampling sampling = scene.sampling;
-    long long stored = (long long)field->second.extent.x * field->second.extent.y * field->second.extent.z;
+    const FieldView& view = field->second;
+    const bool identity = view.components == 1 && expression.count == 0;
+    long long stored = (long long)view.extent.x * view.extent.y * view.extent.z;
+    // Memory this field's stale entries hold counts as free: a rebuild reuses or frees it.
     size_t free_bytes = memory_info(backend_).first;
+    for (auto& [key, p] : prepared_)
+        if (!p->current && key.rfind(spec.name + "|", 0) == 0) free_bytes += p->bytes();
+    Sampling sampling = scene.sampling;
     if (sampling == Sampling::automatic) {
-        bool identity = field->second.components == 1 && expression.count == 0;
         // The texture is the fastest path (docs/PERFORMANCE.md) but its weights have 8 fractional bits:
         // fine for the integral of alpha mode, too coarse for a maximum or a surface's position.
         if (backend_ == Backend::cuda && scene.mode == Mode::alpha && free_bytes > size_t(stored) * sizeof(float) * 3)
@@ -194,41 +229,59 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
         throw Error("sampling: 'texture' needs the CUDA backend");
 
     std::string key = source_key(spec, sampling);
-    auto found = prepared_.find(key);
-    if (found != prepared_.end()) return *found->second;
+    std::unique_ptr<Prepared> reused;
+    if (auto found = prepared_.find(key); found != prepared_.end()) {
+        if (found->second->current) return *found->second;
+        reused = std::move(found->second);
+        prepared_.erase(found);
+    }
+    // Other stale entries of this field are not reused now: their memory goes before new is taken.
+    for (auto it = prepared_.begin(); it != prepared_.end();)
+        it = !it->second->current && it->first.rfind(spec.name + "|", 0) == 0 ? prepared_.erase(it) : std::next(it);
 
     auto start = Clock::now();
-    auto prepared = std::make_unique<Prepared>();
+    std::unique_ptr<Prepared> prepared = reused ? std::move(reused) : std::make_unique<Prepared>();
     Prepared& p = *prepared;
+    p.current = true;
     p.sampling = sampling;
-    p.field = field->second;
+    p.field = view;
     p.expression = expression;
     p.nearest = spec.interpolation == Interpolation::nearest;
+    // A one-component source as it is stored goes into the texture straight from its cells.
+    long long row_pitch = 0, slice_rows = 0;
+    const bool straight = sampling == Sampling::texture && identity && pitched_rows(view, row_pitch, slice_rows);
     FieldView ranges_from = p.field;
     Expression ranges_expression = expression;
-    if (sampling != Sampling::direct) {
-        p.dense = Buffer<float>(backend_, size_t(stored));
+    if (sampling != Sampling::direct && !straight) {
+        ensure_size(p.dense, backend_, size_t(stored));
         derive_scalar(backend_, p.field, expression, p.dense.data());
         ranges_from = scalar_view(p.dense.data(), p.field.data_lo, p.field.extent);
         ranges_expression = Expression{};
+        row_pitch = view.extent.x;
+        slice_rows = view.extent.y;
     }
     p.layout = block_layout(brick_, kBlockSize);
-    long long blocks = p.layout.total();
-    p.touched_min = Buffer<float>(backend_, blocks);
-    p.touched_max = Buffer<float>(backend_, blocks);
-    Buffer<float> interior_min(backend_, blocks), interior_max(backend_, blocks);
+    size_t blocks = size_t(p.layout.total());
+    for (Buffer<float>* b : {&p.touched_min, &p.touched_max, &p.interior_min, &p.interior_max}) ensure_size(*b, backend_, blocks);
     build_block_ranges(backend_, ranges_from, ranges_expression, grid_, brick_, p.layout, p.touched_min.data(),
-                       p.touched_max.data(), interior_min.data(), interior_max.data());
+                       p.touched_max.data(), p.interior_min.data(), p.interior_max.data());
     std::vector<float> lo(blocks), hi(blocks);
-    interior_min.download(lo.data(), blocks);
-    interior_max.download(hi.data(), blocks);
+    p.interior_min.download(lo.data(), blocks);
+    p.interior_max.download(hi.data(), blocks);
     p.range = {INFINITY, -INFINITY};
-    for (long long b = 0; b < blocks; ++b) {
+    for (size_t b = 0; b < blocks; ++b) {
         p.range.first = std::min(p.range.first, lo[b]);
         p.range.second = std::max(p.range.second, hi[b]);
     }
     if (sampling == Sampling::texture) {
-        p.texture = Texture::volume(p.dense.data(), p.field.extent.x, p.field.extent.y, p.field.extent.z, !p.nearest);
+        const float* values = straight ? view.data : p.dense.data();
+        Int3 e = view.extent;
+        if (p.texture.holds(e.x, e.y, e.z, !p.nearest)) {
+            p.texture.refill(values, row_pitch, slice_rows);
+        } else {
+            p.texture = Texture();  // the old array goes before the new one is taken
+            p.texture = Texture::volume(values, e.x, e.y, e.z, !p.nearest, row_pitch, slice_rows);
+        }
         p.dense = Buffer<float>();  // the texture holds its own copy
     }
     synchronize(backend_);

@@ -1,0 +1,98 @@
+// A new time step refills what the renderer derived from a field in place (its buffers, the
+// texture's array) instead of allocating it again: the pictures must be those of a fresh renderer.
+#include <gtest/gtest.h>
+
+#include "io/synthetic.h"
+#include "test_support.h"
+
+using namespace iris;
+using namespace iris::test;
+
+namespace {
+
+const Grid kGrid{{24, 20, 18}, {1, 1, 1}, {0, 0, 0}};
+
+// As the renderer would pick for a scene: texture for alpha on the GPU, derived sampling for the
+// expression, direct for the rest.
+std::vector<Scene> scenes() {
+    std::vector<Scene> out;
+    for (const char* source : {R"js({"name": "density", "transfer_function": {"colormap": "red-green",
+                                   "opacity": {"erf": {"slope": 4, "offset_x": 0.5, "offset_y": 0.2}}}})js",
+                               R"js({"name": "density", "expression": "mul(1.5)", "interpolation": "nearest",
+                                   "transfer_function": {"colormap": "viridis", "opacity": {"points": [[0, 0], [1, 0.4]]}}})js"}) {
+        for (Mode mode : {Mode::alpha, Mode::mip}) {
+            Scene s = scene_with(source, 32, 28);
+            s.mode = mode;
+            s.camera = default_camera(kGrid, s.width, s.height);
+            s.camera_set = true;
+            out.push_back(s);
+        }
+    }
+    return out;
+}
+
+LocalImage fresh_render(const std::vector<float>& values, const Scene& scene) {
+    Volume v(backend(), kGrid);
+    v.add("density", values);
+    return v.renderer->render(scene);
+}
+
+}  // namespace
+
+TEST(RendererReuse, NewDataInTheSameMemoryMatchesAFreshRenderer) {
+    std::vector<float> first = make_example("blobs", "density", kGrid.cells, 3);
+    std::vector<float> second = make_example("blobs", "density", kGrid.cells, 8);
+    for (const Scene& scene : scenes()) {
+        Volume v(backend(), kGrid);
+        v.add("density", first);
+        EXPECT_EQ(max_difference(v.renderer->render(scene), fresh_render(first, scene)), 0.0f);
+        // The simulation's next step, written over the same memory.
+        v.memory.back().upload(second.data(), second.size());
+        v.renderer->data_changed();
+        LocalImage after = v.renderer->render(scene);
+        EXPECT_EQ(max_difference(after, fresh_render(second, scene)), 0.0f) << v.renderer->sampling_used(scene, 0);
+        // Unchanged data renders the same again from what is kept.
+        EXPECT_EQ(max_difference(v.renderer->render(scene), after), 0.0f);
+    }
+}
+
+TEST(RendererReuse, AFieldInOtherMemoryMatchesAFreshRenderer) {
+    std::vector<float> first = make_example("blobs", "density", kGrid.cells, 4);
+    std::vector<float> second = make_example("blobs", "density", kGrid.cells, 9);
+    for (const Scene& scene : scenes()) {
+        Volume v(backend(), kGrid);
+        v.add("density", first);
+        v.renderer->render(scene);
+        // Two data changes with nothing rendered between: what was kept is dropped, not reused.
+        v.renderer->data_changed();
+        v.renderer->data_changed();
+        v.add("density", second);
+        EXPECT_EQ(max_difference(v.renderer->render(scene), fresh_render(second, scene)), 0.0f);
+    }
+}
+
+TEST(RendererReuse, PaddedRowsAndSlicesMatchTheDenseField) {
+    // A brick stored inside a larger allocation (rows 3 floats longer, slices 2 rows longer), as a
+    // simulation's scratch field may be: on the GPU it is copied into the texture as it lies.
+    std::vector<float> dense = make_example("blobs", "density", kGrid.cells, 5);
+    Int3 n = kGrid.cells;
+    const long long row = n.x + 3, slice_rows = n.y + 2;
+    std::vector<float> padded(size_t(row * slice_rows * n.z), -7.0f);  // padding that must never be seen
+    for (int k = 0; k < n.z; ++k)
+        for (int j = 0; j < n.y; ++j)
+            for (int i = 0; i < n.x; ++i) padded[size_t(i + row * (j + slice_rows * k))] = dense[i + size_t(n.x) * (j + size_t(n.y) * k)];
+    for (const Scene& scene : scenes()) {
+        Renderer renderer(backend());
+        renderer.set_domain(kGrid, Brick{{0, 0, 0}, n});
+        Buffer<float> memory(backend(), padded.size());
+        memory.upload(padded.data(), padded.size());
+        FieldView view = scalar_view(memory.data(), {0, 0, 0}, n);
+        view.stride_y = row;
+        view.stride_z = row * slice_rows;
+        renderer.set_field("density", view);
+        EXPECT_EQ(max_difference(renderer.render(scene), fresh_render(dense, scene)), 0.0f) << renderer.sampling_used(scene, 0);
+        // And again after a step, refilled in place.
+        renderer.data_changed();
+        EXPECT_EQ(max_difference(renderer.render(scene), fresh_render(dense, scene)), 0.0f);
+    }
+}

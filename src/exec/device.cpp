@@ -237,7 +237,7 @@ void copy_into_array(cudaArray_t array, const float* values, int nx, int ny, int
     copy.srcPtr = make_cudaPitchedPtr(const_cast<float*>(values), size_t(row_pitch) * sizeof(float), size_t(nx), size_t(slice_rows));
     copy.dstArray = array;
     copy.extent = make_cudaExtent(nx, ny, nz);
-    copy.kind = cudaMemcpyDeviceToDevice;
+    copy.kind = cudaMemcpyDefault;  // the field may live in managed or pinned memory
     IRIS_CUDA_CHECK(cudaMemcpy3D(&copy));
 }
 }  // namespace

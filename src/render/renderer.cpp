@@ -210,10 +210,12 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     const FieldView& view = field->second;
     const bool identity = view.components == 1 && expression.count == 0;
     long long stored = (long long)view.extent.x * view.extent.y * view.extent.z;
-    // Memory this field's stale entries hold counts as free: a rebuild reuses or frees it.
-    size_t free_bytes = memory_info(backend_).first;
-    for (auto& [key, p] : prepared_)
-        if (!p->current && key.rfind(spec.name + "|", 0) == 0) free_bytes += p->bytes();
+    // Memory of stale entries counts as free: a rebuild reuses it, or frees it when it is short.
+    const size_t free_now = memory_info(backend_).first;
+    size_t stale_bytes = 0;
+    for (auto& entry : prepared_)
+        if (!entry.second->current) stale_bytes += entry.second->bytes();
+    const size_t free_bytes = free_now + stale_bytes;
     Sampling sampling = scene.sampling;
     if (sampling == Sampling::automatic) {
         // The texture is the fastest path (docs/PERFORMANCE.md) but its weights have 8 fractional bits:
@@ -235,11 +237,15 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
         reused = std::move(found->second);
         prepared_.erase(found);
     }
-    // Other stale entries of this field are not reused now: their memory goes before new is taken.
-    for (auto it = prepared_.begin(); it != prepared_.end();)
-        it = !it->second->current && it->first.rfind(spec.name + "|", 0) == 0 ? prepared_.erase(it) : std::next(it);
+    // Other stale entries may yet be asked for in this frame (a second source on this field, or
+    // this source under the sampling two sources share); they go at the next data change, or now
+    // if the memory for a new entry is short.
+    const size_t needed = sampling == Sampling::direct ? 0 : size_t(stored) * sizeof(float) * 2;
+    if (!reused && free_now < needed)
+        for (auto it = prepared_.begin(); it != prepared_.end();) it = it->second->current ? std::next(it) : prepared_.erase(it);
 
     auto start = Clock::now();
+    ++(reused ? pending_.sources_refilled : pending_.sources_prepared);
     std::unique_ptr<Prepared> prepared = reused ? std::move(reused) : std::make_unique<Prepared>();
     Prepared& p = *prepared;
     p.current = true;
@@ -282,7 +288,7 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
             p.texture = Texture();  // the old array goes before the new one is taken
             p.texture = Texture::volume(values, e.x, e.y, e.z, !p.nearest, row_pitch, slice_rows);
         }
-        p.dense = Buffer<float>();  // the texture holds its own copy
+        p.dense = Buffer<float>();  // the texture holds its own copy; the simulation needs the memory more
     }
     synchronize(backend_);
     pending_.prepare_ms += milliseconds_since(start);

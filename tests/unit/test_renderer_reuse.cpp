@@ -37,6 +37,12 @@ LocalImage fresh_render(const std::vector<float>& values, const Scene& scene) {
     return v.renderer->render(scene);
 }
 
+std::pair<float, float> fresh_range(const std::vector<float>& values, const Scene& scene) {
+    Volume v(backend(), kGrid);
+    v.add("density", values);
+    return v.renderer->local_range(scene, 0);
+}
+
 }  // namespace
 
 TEST(RendererReuse, NewDataInTheSameMemoryMatchesAFreshRenderer) {
@@ -46,14 +52,58 @@ TEST(RendererReuse, NewDataInTheSameMemoryMatchesAFreshRenderer) {
         Volume v(backend(), kGrid);
         v.add("density", first);
         EXPECT_EQ(max_difference(v.renderer->render(scene), fresh_render(first, scene)), 0.0f);
+        EXPECT_EQ(v.renderer->timings().sources_prepared, 1);
         // The simulation's next step, written over the same memory.
         v.memory.back().upload(second.data(), second.size());
         v.renderer->data_changed();
+        EXPECT_EQ(v.renderer->local_range(scene, 0), fresh_range(second, scene));
         LocalImage after = v.renderer->render(scene);
         EXPECT_EQ(max_difference(after, fresh_render(second, scene)), 0.0f) << v.renderer->sampling_used(scene, 0);
+        EXPECT_EQ(v.renderer->timings().sources_refilled, 1);
+        EXPECT_EQ(v.renderer->timings().sources_prepared, 0);
         // Unchanged data renders the same again from what is kept.
         EXPECT_EQ(max_difference(v.renderer->render(scene), after), 0.0f);
+        EXPECT_EQ(v.renderer->timings().sources_refilled + v.renderer->timings().sources_prepared, 0);
     }
+}
+
+TEST(RendererReuse, TheStepAfterInOtherMemoryRefillsInPlace) {
+    // What the plugin does every step: data_changed(), then the field again (its own copy of a
+    // derived quantity, possibly elsewhere), then a render.
+    std::vector<float> first = make_example("blobs", "density", kGrid.cells, 6);
+    std::vector<float> second = make_example("blobs", "density", kGrid.cells, 10);
+    for (const Scene& scene : scenes()) {
+        Volume v(backend(), kGrid);
+        v.add("density", first);
+        v.renderer->render(scene);
+        v.renderer->data_changed();
+        v.add("density", second);
+        EXPECT_EQ(max_difference(v.renderer->render(scene), fresh_render(second, scene)), 0.0f);
+        EXPECT_EQ(v.renderer->timings().sources_refilled, 1);
+    }
+}
+
+TEST(RendererReuse, TwoSourcesOnOneFieldAreBothRefilled) {
+    std::vector<float> first = make_example("blobs", "density", kGrid.cells, 2);
+    std::vector<float> second = make_example("blobs", "density", kGrid.cells, 12);
+    Scene scene = scene_with(R"js({"name": "density", "transfer_function": {"colormap": "red-green",
+                                   "opacity": {"points": [[0, 0], [1, 0.3]]}}},
+                               {"name": "density", "expression": "square", "transfer_function": {"colormap": "viridis",
+                                   "opacity": {"points": [[0, 0], [1, 0.3]]}}})js", 32, 28);
+    scene.camera = default_camera(kGrid, scene.width, scene.height);
+    scene.camera_set = true;
+    Volume v(backend(), kGrid);
+    v.add("density", first);
+    v.renderer->render(scene);
+    // Two, or three where the sources' samplings differ and the second is prepared again under the
+    // one they share.
+    const int built = v.renderer->timings().sources_prepared;
+    EXPECT_GE(built, 2);
+    v.memory.back().upload(second.data(), second.size());
+    v.renderer->data_changed();
+    EXPECT_EQ(max_difference(v.renderer->render(scene), fresh_render(second, scene)), 0.0f);
+    EXPECT_EQ(v.renderer->timings().sources_refilled, built);
+    EXPECT_EQ(v.renderer->timings().sources_prepared, 0);
 }
 
 TEST(RendererReuse, AFieldInOtherMemoryMatchesAFreshRenderer) {
@@ -68,6 +118,8 @@ TEST(RendererReuse, AFieldInOtherMemoryMatchesAFreshRenderer) {
         v.renderer->data_changed();
         v.add("density", second);
         EXPECT_EQ(max_difference(v.renderer->render(scene), fresh_render(second, scene)), 0.0f);
+        EXPECT_EQ(v.renderer->timings().sources_prepared, 1);
+        EXPECT_EQ(v.renderer->timings().sources_refilled, 0);
     }
 }
 
@@ -91,8 +143,15 @@ TEST(RendererReuse, PaddedRowsAndSlicesMatchTheDenseField) {
         view.stride_z = row * slice_rows;
         renderer.set_field("density", view);
         EXPECT_EQ(max_difference(renderer.render(scene), fresh_render(dense, scene)), 0.0f) << renderer.sampling_used(scene, 0);
-        // And again after a step, refilled in place.
+        // And the next step's data, refilled in place.
+        std::vector<float> next = padded;
+        for (float& x : next)
+            if (x != -7.0f) x = 1.0f - x;
+        memory.upload(next.data(), next.size());
         renderer.data_changed();
-        EXPECT_EQ(max_difference(renderer.render(scene), fresh_render(dense, scene)), 0.0f);
+        std::vector<float> next_dense = dense;
+        for (float& x : next_dense) x = 1.0f - x;
+        EXPECT_EQ(max_difference(renderer.render(scene), fresh_render(next_dense, scene)), 0.0f);
+        EXPECT_EQ(renderer.timings().sources_refilled, 1);
     }
 }

@@ -51,8 +51,8 @@ def parse_sets(pairs):
 # The visualization plugin's summary at exit (src/insitu/visualization.cpp).
 # The plugin's summary at exit (src/insitu/visualization.cpp): "on the step" is what the simulation
 # waited for; the encoding runs on rank 0's encoder thread, off the step.
-PLUGIN_LINE = re.compile(r"insitu: (\d+) frames, mean ms: render ([\d.]+) \(slowest rank\), composite ([\d.]+), "
-                         r"on the step ([\d.]+); encode ([\d.]+)")
+PLUGIN_LINE = re.compile(r"insitu: (\d+) frames, mean ms: render ([\d.]+) \(slowest rank(?:; preparing new data ([\d.]+))?\), "
+                         r"composite ([\d.]+), on the step ([\d.]+)(?: \(binding the fields ([\d.]+)\))?; encode ([\d.]+)")
 DROPPED_LINE = re.compile(r"insitu: frames dropped: (\d+) replaced before encoding, (\d+) by the link")
 
 
@@ -64,8 +64,11 @@ def plugin_summary(path):
         fail("%s: %s" % (path, e.strerror))
     found = {}
     for m in PLUGIN_LINE.finditer(text):
-        found = {"frames": int(m.group(1)), "render_ms": float(m.group(2)), "composite_ms": float(m.group(3)),
-                 "frame_ms": float(m.group(4)), "encode_ms": float(m.group(5))}
+        found = {"frames": int(m.group(1)), "render_ms": float(m.group(2)), "composite_ms": float(m.group(4)),
+                 "frame_ms": float(m.group(5)), "encode_ms": float(m.group(7))}
+        if m.group(3) is not None:  # older binaries print neither
+            found["prepare_ms"] = float(m.group(3))
+            found["bind_ms"] = float(m.group(6))
     dropped = DROPPED_LINE.findall(text)
     if dropped:
         found["dropped"] = int(dropped[-1][0]) + int(dropped[-1][1])

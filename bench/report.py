@@ -685,13 +685,25 @@ class Report:
                       "met" if overhead < 0.1 else "not met")]
             p = every.get("plugin")
             if p:
-                rest = p["frame_ms"] - p["render_ms"] - p["composite_ms"]
-                part = max(("render", p["render_ms"]), ("composite (with the finish and the gather to rank 0)", p["composite_ms"]),
-                           ("binding the fields and their ranges", rest), key=lambda x: x[1])
-                notes.append("The plugin's own breakdown (mean over %d frames): render %.2f ms (slowest rank), composite %.2f, "
+                prepare, bind = p.get("prepare_ms"), p.get("bind_ms")
+                if prepare is None:  # binaries that did not time the binding and the preparation apart
+                    parts = [("render", p["render_ms"]), ("binding the fields and their ranges",
+                                                          p["frame_ms"] - p["render_ms"] - p["composite_ms"])]
+                    said = "render %.2f ms (slowest rank)" % p["render_ms"]
+                else:
+                    parts = [("the ray casting and its tables", p["render_ms"] - prepare),
+                             ("preparing the new step's data (textures, block ranges)", prepare),
+                             ("binding the fields (the derived quantities, copied out)", bind),
+                             ("the rest (the ranges' reductions, the plugin's own work)",
+                              p["frame_ms"] - p["render_ms"] - p["composite_ms"] - bind)]
+                    said = ("render %.2f ms (slowest rank; of it preparing the new step's data %.2f), binding the fields %.2f"
+                            % (p["render_ms"], prepare, bind))
+                parts.append(("composite (with the finish and the gather to rank 0)", p["composite_ms"]))
+                part = max(parts, key=lambda x: x[1])
+                notes.append("The plugin's own breakdown (mean over %d frames): %s, composite %.2f, "
                              "%.2f ms on the step in all; the JPEG (%.2f ms) runs on rank 0's encoder thread, off the step. "
                              "The largest part of the step's wait is %s." %
-                             (p["frames"], p["render_ms"], p["composite_ms"], p["frame_ms"], p["encode_ms"], part[0]))
+                             (p["frames"], said, p["composite_ms"], p["frame_ms"], p["encode_ms"], part[0]))
             if overhead >= 0.1:
                 period = math.ceil(every["plugins_ms"]["median"] / (0.1 * base["step_ms"]["median"]))
                 notes.append("At this cost a frame every %d steps keeps the overhead under 10 %%; every step needs a frame "

@@ -171,9 +171,10 @@ public:
             link_->send(net::make_sim_state(sim_state()));
             link_->close(std::chrono::milliseconds(1000));
             if (frames_ > 0)
-                std::fprintf(stderr, "insitu: %llu frames, mean ms: render %.2f (slowest rank), composite %.2f, "
-                             "on the step %.2f; encode %.2f (own thread, %llu frames)\n", (unsigned long long)frames_,
-                             sum_.render_ms / frames_, sum_.composite_ms / frames_, sum_.total_ms / frames_,
+                std::fprintf(stderr, "insitu: %llu frames, mean ms: render %.2f (slowest rank; preparing new data %.2f), "
+                             "composite %.2f, on the step %.2f (binding the fields %.2f); encode %.2f (own thread, %llu frames)\n",
+                             (unsigned long long)frames_, sum_.render_ms / frames_, prepare_ms_sum_ / frames_,
+                             sum_.composite_ms / frames_, sum_.total_ms / frames_, bind_ms_sum_ / frames_,
                              encoded ? encode_ms / double(encoded) : 0.0, (unsigned long long)encoded);
             if (skipped || link_->frames_dropped())
                 std::fprintf(stderr, "insitu: frames dropped: %llu replaced before encoding, %llu by the link (slow or absent server)\n",
@@ -248,11 +249,13 @@ private:
         // keeps a transfer-function change interactive; the GPU builds the 256² table in well under a ms.
         if (info_.backend == Backend::cpu) options.table_size = 128;
         std::string problem;
+        auto bind_start = Clock::now();
         try {
             for (const SourceSpec& s : scene.sources) bind(s.name);
         } catch (const std::exception& e) {
             problem = e.what();
         }
+        const double bind_ms = ms_since(bind_start);
         // Errors while preparing are the same on every rank only when they come from the scene: the
         // flag makes every rank skip the frame together, whatever failed where.
         int failed = !problem.empty();
@@ -289,8 +292,12 @@ private:
             data_fresh_ = view_changed_ = stream_due_ = false;
             return;
         }
-        double render_ms = renderer_->timings().raycast_ms + renderer_->timings().prepare_ms + renderer_->timings().tables_ms;
-        MPI_Allreduce(MPI_IN_PLACE, &render_ms, 1, MPI_DOUBLE, MPI_MAX, comm_);
+        // The slowest rank's render (of it, turning a new step's fields into textures and block
+        // ranges) and its binding of the fields (the connector's derived quantities, copied out).
+        const RenderTimings& rt = renderer_->timings();
+        double slowest[3] = {rt.raycast_ms + rt.prepare_ms + rt.tables_ms, rt.prepare_ms, bind_ms};
+        MPI_Allreduce(MPI_IN_PLACE, slowest, 3, MPI_DOUBLE, MPI_MAX, comm_);
+        const double render_ms = slowest[0];
         auto t1 = Clock::now();
         std::vector<int> order = visibility_order(grid_, decomposition_, make_camera_frame(scene.camera, mine.width, mine.height));
         CompositeStats stats;
@@ -350,6 +357,8 @@ private:
         }
         ++frames_;
         sum_.render_ms += render_ms;
+        prepare_ms_sum_ += slowest[1];
+        bind_ms_sum_ += slowest[2];
         sum_.composite_ms += composite_ms;
         sum_.total_ms += ms_since(t0);  // what the simulation waited for
         encoder_->submit(std::move(f));
@@ -462,6 +471,7 @@ private:
     bool stream_due_ = false;  // the stream has not had a frame of the current data and scene
     unsigned long long frames_ = 0;
     net::FrameTimings sum_;  // over all frames, for the summary at the end
+    double prepare_ms_sum_ = 0, bind_ms_sum_ = 0;
 
     std::mutex published_mutex_;
     std::string published_scene_;

@@ -239,9 +239,9 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     }
     // Other stale entries may yet be asked for in this frame (a second source on this field, or
     // this source under the sampling two sources share); they go at the next data change, or now
-    // if the memory for a new entry is short.
+    // if memory is short for what this entry may allocate (a texture's array and a dense buffer).
     const size_t needed = sampling == Sampling::direct ? 0 : size_t(stored) * sizeof(float) * 2;
-    if (!reused && free_now < needed)
+    if (free_now < needed)
         for (auto it = prepared_.begin(); it != prepared_.end();) it = it->second->current ? std::next(it) : prepared_.erase(it);
 
     auto start = Clock::now();

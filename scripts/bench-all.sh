@@ -1,6 +1,6 @@
 #!/bin/bash
 # The evaluation of the thesis's chapter 7, rerun on this machine, with its report:
-#   scripts/bench-all.sh [--quick] [--only PARTS] [--fresh] [--build DIR] [--gpus G] OUTDIR
+#   scripts/bench-all.sh [--quick] [--only PARTS] [--fresh] [--build DIR] [--gpus G] [--deadline EPOCH] OUTDIR
 # writes OUTDIR/parts/PART.jsonl (one JSON object per measured row, each part opened by a "meta"
 # record naming the card, date and commit), OUTDIR/results.jsonl (all parts), OUTDIR/logs/ and,
 # through bench/report.py, OUTDIR/PERFORMANCE-report.md with its SVG figures.
@@ -23,18 +23,22 @@
 # --build DIR: where the binaries are (default build/; scripts/gpu.sh passes .gpu/build).
 # --gpus G: the ranks of every mpirun take one of G GPUs each (scripts/gpu-per-rank.sh); default:
 # all share device 0.
+# --deadline EPOCH (seconds since 1970): no command runs past it; a part it cuts short is not
+# kept, no part starts with less than IRIS_BENCH_MIN_SECONDS (60) left, and both kinds are measured
+# by the next run (exit status 3), so that a call with a time limit (the GPU machine's 600 s)
+# still returns what it finished.
 # The full run should take 4 to 6 minutes on one H100 with 16 cores (an estimate from the parts'
 # earlier timings). The report is rewritten after every part; alone, from the records:
 #   python3 bench/report.py OUTDIR/results.jsonl OUTDIR
 set -uo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 usage() {
-  echo "usage: scripts/bench-all.sh [--quick] [--only PARTS] [--fresh] [--build DIR] [--gpus G] OUTDIR" >&2
+  echo "usage: scripts/bench-all.sh [--quick] [--only PARTS] [--fresh] [--build DIR] [--gpus G] [--deadline EPOCH] OUTDIR" >&2
   echo "  PARTS: comma-separated of: ceilings 7.1 7.2 target 7.3 7.4 pic latency insitu weak" >&2
   exit 2
 }
 all_parts="ceilings 7.1 7.2 target 7.3 7.4 pic latency insitu weak"
-quick=0 fresh=0 only="" build=$here/build out="" gpus=1
+quick=0 fresh=0 only="" build=$here/build out="" gpus=1 deadline=""
 while [ $# -gt 0 ]; do
   case "$1" in
   --quick) quick=1 ;;
@@ -43,6 +47,8 @@ while [ $# -gt 0 ]; do
   --build) [ $# -ge 2 ] || usage; build=$2; shift ;;
   --gpus) [ $# -ge 2 ] || usage; gpus=$2; shift
     case "$gpus" in ''|*[!0-9]*|0) echo "bench-all.sh: --gpus: '$gpus' is not a positive integer" >&2; exit 2 ;; esac ;;
+  --deadline) [ $# -ge 2 ] || usage; deadline=$2; shift
+    case "$deadline" in ''|*[!0-9]*) echo "bench-all.sh: --deadline: '$deadline' is not a time in seconds since 1970" >&2; exit 2 ;; esac ;;
   -h|--help) sed -n '2,/^set -uo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
   -*) echo "bench-all.sh: unknown option '$1'" >&2; usage ;;
   *) [ -z "$out" ] || { echo "bench-all.sh: one OUTDIR only ('$out', then '$1')" >&2; usage; }; out=$1 ;;
@@ -92,8 +98,24 @@ fi
 if [ -f "$build/commit.txt" ]; then commit=$(cat "$build/commit.txt")
 else commit=$(git -C "$here" describe --always --dirty 2> /dev/null || echo unknown); fi
 
-# One limit per command, so that a hung part cannot take the whole run (the device allows 600 s).
-limited() { local seconds=$1; shift; timeout --signal=TERM --kill-after=10 "$seconds" "$@"; }
+# One limit per command, so that a hung part cannot take the whole run (the device allows 600 s),
+# and none past the --deadline.
+capped() {
+  local seconds=$1 left
+  if [ -n "$deadline" ]; then
+    left=$((deadline - $(date +%s)))
+    [ "$left" -lt "$seconds" ] && seconds=$((left > 1 ? left : 1))
+  fi
+  echo "$seconds"
+}
+past_deadline() { [ -n "$deadline" ] && [ "$(date +%s)" -ge "$deadline" ]; }
+limited() {
+  local seconds
+  past_deadline && return 124  # as if it had run out of time
+  seconds=$(capped "$1")
+  shift
+  timeout --signal=TERM --kill-after=10 "$seconds" "$@"
+}
 
 # The server for the parts that stream frames; ports and the token in the part's log folder.
 server_pid=""
@@ -114,7 +136,7 @@ client() { "$build/apps/iris-client" --server "http://127.0.0.1:$http_port" --to
 # SECONDS at most, into the array sim (an array, not a function, so that "${sim[@]}" & gives the
 # process itself in $!):   sim_command SECONDS RANKS GRID_X GRID_Y GRID_Z W H
 sim_command() {
-  sim=(timeout --signal=TERM --kill-after=10 "$1" "${mpi[@]}" -np "$2" "${rank[@]}" "$build/apps/iris-sim"
+  sim=(timeout --signal=TERM --kill-after=10 "$(capped "$1")" "${mpi[@]}" -np "$2" "${rank[@]}" "$build/apps/iris-sim"
        --scenario lwfa -d 1 "$2" 1 -g "$3" "$4" "$5" "${backend[@]}" --progress 1000 --insitu.serverport "$sim_port"
        --insitu.imagewidth "$6" --insitu.imageheight "$7")
 }
@@ -174,7 +196,11 @@ part_latency() {
     sim_command 300 1 "${sim_grid[@]}" "$w" "$h"
     "${sim[@]}" -s 1000000 --insitu.period 1 --insitu.name "$name" > "$out/logs/latency-$size-sim.log" 2>&1 &
     simpid=$!
-    for _ in $(seq 600); do client list 2> /dev/null | grep -q "^$name .* running" && break; sleep 0.2; done
+    for _ in $(seq 600); do
+      client list 2> /dev/null | grep -q "^$name .* running" && break
+      past_deadline && { kill "$simpid" 2> /dev/null; return 124; }
+      sleep 0.2
+    done
     client --sim "$name" send SimPause > /dev/null
     line=$(limited 120 "$build/apps/iris-client" --server "http://127.0.0.1:$http_port" --token bench --sim "$name" latency --count "$latency_count")
     echo "$size: $line"
@@ -238,6 +264,11 @@ run_part() {
   status=$?
   stop_server
   tail -n 40 "$out/logs/$part.log" | grep -v '^{' | head -40
+  if [ $status -ne 0 ] && [ -n "$deadline" ] && [ "$(date +%s)" -ge $((deadline - 1)) ]; then
+    echo "== $part: cut short by the --deadline; not kept, the next run measures it"
+    rm -f "$tmp"
+    return 3
+  fi
   if [ $status -ne 0 ]; then
     local why="exit status $status"
     [ $status = 124 ] || [ $status = 137 ] && why="ran past its time limit"
@@ -256,7 +287,7 @@ write_report() {
 }
 
 trap 'stop_server; for job in $(jobs -p); do kill "$job" 2> /dev/null; done' EXIT
-failed=""
+failed="" left=""
 for part in $all_parts; do
   if [ -n "$only" ]; then
     case " $only " in *" $part "*) ;; *) continue ;; esac
@@ -264,10 +295,17 @@ for part in $all_parts; do
     echo "== $part: kept from an earlier run (name it in --only to measure it again)"
     continue
   fi
-  run_part "$part" || failed="$failed $part"
+  if [ -n "$deadline" ] && [ $((deadline - $(date +%s))) -lt "${IRIS_BENCH_MIN_SECONDS:-60}" ]; then
+    echo "== $part: not started, under ${IRIS_BENCH_MIN_SECONDS:-60} s before the --deadline; the next run measures it"
+    left="$left $part"
+    continue
+  fi
+  run_part "$part"
+  case $? in 0) ;; 3) left="$left $part" ;; *) failed="$failed $part" ;; esac
   # After every part, so that a run cut short still leaves its report of what it measured.
   write_report > /dev/null 2>&1
 done
 write_report || exit 1
 echo "report: $out/PERFORMANCE-report.md"
 [ -z "$failed" ] || { echo "failed parts:$failed" >&2; exit 1; }
+[ -z "$left" ] || { echo "parts left for the next run (the --deadline):$left" >&2; exit 3; }

@@ -8,8 +8,9 @@
 #                               scripts/bench-all.sh: 7.1 7.2 target (all: the three), 7.3, composite
 #                               (7.4), pic, insitu (the plugin's overhead and the latency), weak,
 #                               ceilings; report: every part not yet measured on this machine, then
-#                               the report (an estimated 4-6 of the 10 minutes a device call may
-#                               take: give it a call of its own); fresh: forget earlier parts
+#                               the report (give it a call of its own: it stops 540 s after the
+#                               start, IRIS_GPU_SECONDS, and a second call on the same warm
+#                               machine measures what is left); fresh: forget earlier parts
 #                               (default: tests)
 # Logs go to $OUT (the device tool's folder that comes back) or ./gpu-logs; bench-all's parts, its
 # PERFORMANCE-report.md and figures to $OUT/report.tgz (one archive: the tool returns a limited
@@ -37,6 +38,7 @@ build)
   du -sh .gpu-carry/bundle.tar.gz
   ;;
 run)
+  started=$(date +%s)
   logs=${OUT:-$here/gpu-logs}
   mkdir -p "$logs"
   [ -f .gpu-carry/bundle.tar.gz ] && tar -xzf .gpu-carry/bundle.tar.gz
@@ -92,7 +94,11 @@ run)
     # earlier calls' parts come from .gpu/report and go back there.
     mkdir -p "$logs/report" .gpu/report
     cp -r .gpu/report/. "$logs/report/"
-    scripts/bench-all.sh --build .gpu/build "${only[@]}" "$logs/report" || status=$?
+    # A device call may take 600 s: bench-all stops IRIS_GPU_SECONDS (default 540) after this
+    # script started, so that what it finished is still copied back and packed; the parts it cut
+    # short or did not start are measured by the next call (exit status 3).
+    deadline=$((started + ${IRIS_GPU_SECONDS:-540}))
+    scripts/bench-all.sh --build .gpu/build --deadline "$deadline" "${only[@]}" "$logs/report" || status=$?
     rm -rf .gpu/report && cp -r "$logs/report" .gpu/report
     # The device tool returns only so many files from $OUT: the whole report folder travels as one
     # archive, and the page itself beside it.

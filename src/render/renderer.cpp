@@ -195,19 +195,41 @@ void ensure_size(Buffer<T>& buffer, Backend backend, size_t count) {
 }
 }  // namespace
 
+namespace {
+const FieldView& find_field(const std::map<std::string, FieldView>& fields, const SourceSpec& spec, int index) {
+    auto field = fields.find(spec.name);
+    if (field == fields.end()) {
+        std::string known;
+        for (auto& f : fields) known += (known.empty() ? "" : ", ") + f.first;
+        throw Error("sources[" + std::to_string(index) + "].name: no field '" + spec.name + "' (available: " + known + ")");
+    }
+    return field->second;
+}
+
+Expression source_expression(const SourceSpec& spec, const FieldView& view, int index) {
+    std::string key = "sources[" + std::to_string(index) + "].expression";
+    Expression expression = parse_expression(spec.expression, key);
+    validate_expression(expression, view.components, key);
+    return expression;
+}
+}  // namespace
+
+Sampling Renderer::own_sampling(const Scene& scene, int index, size_t free_bytes) {
+    const SourceSpec& spec = scene.sources[index];
+    const FieldView& view = find_field(fields_, spec, index);
+    const bool identity = view.components == 1 && source_expression(spec, view, index).count == 0;
+    const size_t bytes = size_t(view.extent.x) * view.extent.y * view.extent.z * sizeof(float);
+    // The texture is the fastest path (docs/PERFORMANCE.md) but its weights have 8 fractional bits:
+    // fine for the integral of alpha mode, too coarse for a maximum or a surface's position.
+    if (backend_ == Backend::cuda && scene.mode == Mode::alpha && free_bytes > bytes * 3) return Sampling::texture;
+    if (!identity && free_bytes > bytes * 2) return Sampling::derived;
+    return Sampling::direct;
+}
+
 Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     const SourceSpec& spec = scene.sources[index];
-    std::string key_name = "sources[" + std::to_string(index) + "]";
-    auto field = fields_.find(spec.name);
-    if (field == fields_.end()) {
-        std::string known;
-        for (auto& f : fields_) known += (known.empty() ? "" : ", ") + f.first;
-        throw Error(key_name + ".name: no field '" + spec.name + "' (available: " + known + ")");
-    }
-    Expression expression = parse_expression(spec.expression, key_name + ".expression");
-    validate_expression(expression, field->second.components, key_name + ".expression");
-
-    const FieldView& view = field->second;
+    const FieldView& view = find_field(fields_, spec, index);
+    Expression expression = source_expression(spec, view, index);
     const bool identity = view.components == 1 && expression.count == 0;
     long long stored = (long long)view.extent.x * view.extent.y * view.extent.z;
     // Memory of stale entries counts as free: a rebuild reuses it, or frees it when it is short.
@@ -218,14 +240,13 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     const size_t free_bytes = free_now + stale_bytes;
     Sampling sampling = scene.sampling;
     if (sampling == Sampling::automatic) {
-        // The texture is the fastest path (docs/PERFORMANCE.md) but its weights have 8 fractional bits:
-        // fine for the integral of alpha mode, too coarse for a maximum or a surface's position.
-        if (backend_ == Backend::cuda && scene.mode == Mode::alpha && free_bytes > size_t(stored) * sizeof(float) * 3)
-            sampling = Sampling::texture;
-        else if (!identity && free_bytes > size_t(stored) * sizeof(float) * 2)
-            sampling = Sampling::derived;
-        else
-            sampling = Sampling::direct;
+        // One kernel samples every source the same way: the least capable that any source gets,
+        // decided before anything is built, so that no source is prepared twice.
+        sampling = Sampling::texture;
+        for (int s = 0; s < int(scene.sources.size()); ++s) {
+            Sampling own = own_sampling(scene, s, free_bytes);
+            if (own == Sampling::direct || (own == Sampling::derived && sampling == Sampling::texture)) sampling = own;
+        }
     }
     if (sampling == Sampling::texture && backend_ != Backend::cuda)
         throw Error("sampling: 'texture' needs the CUDA backend");

@@ -95,10 +95,11 @@ TEST(RendererReuse, TwoSourcesOnOneFieldAreBothRefilled) {
     Volume v(backend(), kGrid);
     v.add("density", first);
     v.renderer->render(scene);
-    // Two, or three where the sources' samplings differ and the second is prepared again under the
-    // one they share.
+    // Two: the sampling they share (direct on the CPU, where only the second would take the derived
+    // copy) is decided before either is built, so neither is prepared twice.
     const int built = v.renderer->timings().sources_prepared;
-    EXPECT_GE(built, 2);
+    EXPECT_EQ(built, 2);
+    EXPECT_EQ(v.renderer->sampling_used(scene, 0), v.renderer->sampling_used(scene, 1));
     v.memory.back().upload(second.data(), second.size());
     v.renderer->data_changed();
     EXPECT_EQ(max_difference(v.renderer->render(scene), fresh_render(second, scene)), 0.0f);

@@ -27,8 +27,9 @@
 # kept, no part starts with less than IRIS_BENCH_MIN_SECONDS (60) left, and both kinds are measured
 # by the next run (exit status 3), so that a call with a time limit (the GPU machine's 600 s)
 # still returns what it finished.
-# The full run should take 4 to 6 minutes on one H100 with 16 cores (an estimate from the parts'
-# earlier timings). The report is rewritten after every part; alone, from the records:
+# The full run takes more than one 600 s device call on one H100 with 16 cores (c07704f: ceilings
+# to pic in 467 s; latency, insitu and weak come on top). The report is rewritten after every
+# part; alone, from the records:
 #   python3 bench/report.py OUTDIR/results.jsonl OUTDIR
 set -uo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)

@@ -48,7 +48,6 @@ def parse_sets(pairs):
     return out
 
 
-# The visualization plugin's summary at exit (src/insitu/visualization.cpp).
 # The plugin's summary at exit (src/insitu/visualization.cpp): "on the step" is what the simulation
 # waited for; the encoding runs on rank 0's encoder thread, off the step.
 PLUGIN_LINE = re.compile(r"insitu: (\d+) frames, mean ms: render ([\d.]+) \(slowest rank(?:; preparing new data ([\d.]+))?\), "

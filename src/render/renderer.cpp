@@ -193,9 +193,7 @@ template <class T>
 void ensure_size(Buffer<T>& buffer, Backend backend, size_t count) {
     if (buffer.size() != count || buffer.backend() != backend) buffer = Buffer<T>(backend, count);
 }
-}  // namespace
 
-namespace {
 const FieldView& find_field(const std::map<std::string, FieldView>& fields, const SourceSpec& spec, int index) {
     auto field = fields.find(spec.name);
     if (field == fields.end()) {
@@ -212,19 +210,23 @@ Expression source_expression(const SourceSpec& spec, const FieldView& view, int 
     validate_expression(expression, view.components, key);
     return expression;
 }
-}  // namespace
 
-Sampling Renderer::own_sampling(const Scene& scene, int index, size_t free_bytes) {
-    const SourceSpec& spec = scene.sources[index];
-    const FieldView& view = find_field(fields_, spec, index);
-    const bool identity = view.components == 1 && source_expression(spec, view, index).count == 0;
-    const size_t bytes = size_t(view.extent.x) * view.extent.y * view.extent.z * sizeof(float);
+// The sampling a source of `bytes` stored scalars' bytes would get by itself under "auto".
+Sampling own_sampling(Backend backend, Mode mode, bool identity, size_t bytes, size_t free_bytes) {
     // The texture is the fastest path (docs/PERFORMANCE.md) but its weights have 8 fractional bits:
     // fine for the integral of alpha mode, too coarse for a maximum or a surface's position.
-    if (backend_ == Backend::cuda && scene.mode == Mode::alpha && free_bytes > bytes * 3) return Sampling::texture;
+    if (backend == Backend::cuda && mode == Mode::alpha && free_bytes > bytes * 3) return Sampling::texture;
     if (!identity && free_bytes > bytes * 2) return Sampling::derived;
     return Sampling::direct;
 }
+
+// One kernel samples every source the same way: the least capable path any of them gets.
+Sampling least_capable(Sampling a, Sampling b) {
+    if (a == Sampling::direct || b == Sampling::direct) return Sampling::direct;
+    if (a == Sampling::derived || b == Sampling::derived) return Sampling::derived;
+    return Sampling::texture;
+}
+}  // namespace
 
 Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     const SourceSpec& spec = scene.sources[index];
@@ -240,12 +242,14 @@ Renderer::Prepared& Renderer::prepare(const Scene& scene, int index) {
     const size_t free_bytes = free_now + stale_bytes;
     Sampling sampling = scene.sampling;
     if (sampling == Sampling::automatic) {
-        // One kernel samples every source the same way: the least capable that any source gets,
-        // decided before anything is built, so that no source is prepared twice.
+        // The samplings of all sources are combined before anything is built, so that no source is
+        // prepared twice (render_resident only corrects what memory used in between changed).
         sampling = Sampling::texture;
         for (int s = 0; s < int(scene.sources.size()); ++s) {
-            Sampling own = own_sampling(scene, s, free_bytes);
-            if (own == Sampling::direct || (own == Sampling::derived && sampling == Sampling::texture)) sampling = own;
+            const FieldView& f = s == index ? view : find_field(fields_, scene.sources[s], s);
+            bool plain = s == index ? identity : f.components == 1 && source_expression(scene.sources[s], f, s).count == 0;
+            size_t bytes = size_t(f.extent.x) * f.extent.y * f.extent.z * sizeof(float);
+            sampling = least_capable(sampling, own_sampling(backend_, scene.mode, plain, bytes, free_bytes));
         }
     }
     if (sampling == Sampling::texture && backend_ != Backend::cuda)
@@ -388,8 +392,7 @@ ResidentImage Renderer::render_resident(const Scene& scene, const RenderOptions&
     Sampling common = Sampling::texture;
     for (int s = 0; s < p.source_count; ++s) {
         prepared[s] = &prepare(scene, s);
-        if (prepared[s]->sampling == Sampling::direct) common = Sampling::direct;
-        else if (prepared[s]->sampling == Sampling::derived && common == Sampling::texture) common = Sampling::derived;
+        common = least_capable(common, prepared[s]->sampling);
     }
     if (common != prepared[0]->sampling || (p.source_count > 1 && common != prepared[1]->sampling)) {
         Scene forced = scene;

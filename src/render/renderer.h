@@ -77,8 +77,6 @@ private:
     struct Prepared;
     struct Tables;
     Prepared& prepare(const Scene& scene, int source);
-    // The sampling a source would get by itself under `"sampling": "auto"`, with `free_bytes` free.
-    Sampling own_sampling(const Scene& scene, int source, size_t free_bytes);
     Tables& tables(const SourceSpec& source, float segment_length, int table_size);
     friend class TableCache;
 

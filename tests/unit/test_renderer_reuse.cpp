@@ -12,6 +12,16 @@ namespace {
 
 const Grid kGrid{{24, 20, 18}, {1, 1, 1}, {0, 0, 0}};
 
+std::vector<float> blobs(unsigned seed) { return make_example("blobs", "density", kGrid.cells, seed); }
+
+// Sources (JSON) in a 32×28 scene looking at the whole grid.
+Scene framed(const std::string& sources) {
+    Scene s = scene_with(sources, 32, 28);
+    s.camera = default_camera(kGrid, s.width, s.height);
+    s.camera_set = true;
+    return s;
+}
+
 // As the renderer would pick for a scene: texture for alpha on the GPU, derived sampling for the
 // expression, direct for the rest.
 std::vector<Scene> scenes() {
@@ -21,36 +31,34 @@ std::vector<Scene> scenes() {
                                R"js({"name": "density", "expression": "mul(1.5)", "interpolation": "nearest",
                                    "transfer_function": {"colormap": "viridis", "opacity": {"points": [[0, 0], [1, 0.4]]}}})js"}) {
         for (Mode mode : {Mode::alpha, Mode::mip}) {
-            Scene s = scene_with(source, 32, 28);
+            Scene s = framed(source);
             s.mode = mode;
-            s.camera = default_camera(kGrid, s.width, s.height);
-            s.camera_set = true;
             out.push_back(s);
         }
     }
     return out;
 }
 
-LocalImage fresh_render(const std::vector<float>& values, const Scene& scene) {
+// A renderer that has seen nothing but `values` as "density".
+Volume fresh(const std::vector<float>& values) {
     Volume v(backend(), kGrid);
     v.add("density", values);
-    return v.renderer->render(scene);
+    return v;
 }
 
+LocalImage fresh_render(const std::vector<float>& values, const Scene& scene) { return fresh(values).renderer->render(scene); }
+
 std::pair<float, float> fresh_range(const std::vector<float>& values, const Scene& scene) {
-    Volume v(backend(), kGrid);
-    v.add("density", values);
-    return v.renderer->local_range(scene, 0);
+    return fresh(values).renderer->local_range(scene, 0);
 }
 
 }  // namespace
 
 TEST(RendererReuse, NewDataInTheSameMemoryMatchesAFreshRenderer) {
-    std::vector<float> first = make_example("blobs", "density", kGrid.cells, 3);
-    std::vector<float> second = make_example("blobs", "density", kGrid.cells, 8);
+    std::vector<float> first = blobs(3);
+    std::vector<float> second = blobs(8);
     for (const Scene& scene : scenes()) {
-        Volume v(backend(), kGrid);
-        v.add("density", first);
+        Volume v = fresh(first);
         EXPECT_EQ(max_difference(v.renderer->render(scene), fresh_render(first, scene)), 0.0f);
         EXPECT_EQ(v.renderer->timings().sources_prepared, 1);
         // The simulation's next step, written over the same memory.
@@ -70,11 +78,10 @@ TEST(RendererReuse, NewDataInTheSameMemoryMatchesAFreshRenderer) {
 TEST(RendererReuse, TheStepAfterInOtherMemoryRefillsInPlace) {
     // What the plugin does every step: data_changed(), then the field again (its own copy of a
     // derived quantity, possibly elsewhere), then a render.
-    std::vector<float> first = make_example("blobs", "density", kGrid.cells, 6);
-    std::vector<float> second = make_example("blobs", "density", kGrid.cells, 10);
+    std::vector<float> first = blobs(6);
+    std::vector<float> second = blobs(10);
     for (const Scene& scene : scenes()) {
-        Volume v(backend(), kGrid);
-        v.add("density", first);
+        Volume v = fresh(first);
         v.renderer->render(scene);
         v.renderer->data_changed();
         v.add("density", second);
@@ -84,16 +91,13 @@ TEST(RendererReuse, TheStepAfterInOtherMemoryRefillsInPlace) {
 }
 
 TEST(RendererReuse, TwoSourcesOnOneFieldAreBothRefilled) {
-    std::vector<float> first = make_example("blobs", "density", kGrid.cells, 2);
-    std::vector<float> second = make_example("blobs", "density", kGrid.cells, 12);
-    Scene scene = scene_with(R"js({"name": "density", "transfer_function": {"colormap": "red-green",
-                                   "opacity": {"points": [[0, 0], [1, 0.3]]}}},
-                               {"name": "density", "expression": "square", "transfer_function": {"colormap": "viridis",
-                                   "opacity": {"points": [[0, 0], [1, 0.3]]}}})js", 32, 28);
-    scene.camera = default_camera(kGrid, scene.width, scene.height);
-    scene.camera_set = true;
-    Volume v(backend(), kGrid);
-    v.add("density", first);
+    std::vector<float> first = blobs(2);
+    std::vector<float> second = blobs(12);
+    Scene scene = framed(R"js({"name": "density", "transfer_function": {"colormap": "red-green",
+                               "opacity": {"points": [[0, 0], [1, 0.3]]}}},
+                           {"name": "density", "expression": "square", "transfer_function": {"colormap": "viridis",
+                               "opacity": {"points": [[0, 0], [1, 0.3]]}}})js");
+    Volume v = fresh(first);
     v.renderer->render(scene);
     // Two: the sampling they share (direct on the CPU, where only the second would take the derived
     // copy) is decided before either is built, so neither is prepared twice.
@@ -108,11 +112,10 @@ TEST(RendererReuse, TwoSourcesOnOneFieldAreBothRefilled) {
 }
 
 TEST(RendererReuse, AFieldInOtherMemoryMatchesAFreshRenderer) {
-    std::vector<float> first = make_example("blobs", "density", kGrid.cells, 4);
-    std::vector<float> second = make_example("blobs", "density", kGrid.cells, 9);
+    std::vector<float> first = blobs(4);
+    std::vector<float> second = blobs(9);
     for (const Scene& scene : scenes()) {
-        Volume v(backend(), kGrid);
-        v.add("density", first);
+        Volume v = fresh(first);
         v.renderer->render(scene);
         // Two data changes with nothing rendered between: what was kept is dropped, not reused.
         v.renderer->data_changed();
@@ -127,7 +130,7 @@ TEST(RendererReuse, AFieldInOtherMemoryMatchesAFreshRenderer) {
 TEST(RendererReuse, PaddedRowsAndSlicesMatchTheDenseField) {
     // A brick stored inside a larger allocation (rows 3 floats longer, slices 2 rows longer), as a
     // simulation's scratch field may be: on the GPU it is copied into the texture as it lies.
-    std::vector<float> dense = make_example("blobs", "density", kGrid.cells, 5);
+    std::vector<float> dense = blobs(5);
     Int3 n = kGrid.cells;
     const long long row = n.x + 3, slice_rows = n.y + 2;
     std::vector<float> padded(size_t(row * slice_rows * n.z), -7.0f);  // padding that must never be seen

@@ -1,11 +1,13 @@
 #include "insitu/visualization.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -20,6 +22,7 @@
 #include "net/image_codec.h"
 #include "net/payloads.h"
 #include "net/sim_link.h"
+#include "render/field.h"
 #include "render/finish.h"
 #include "render/renderer.h"
 
@@ -56,6 +59,60 @@ std::vector<net::Message> unpack(const std::vector<uint8_t>& bytes) {
         messages.push_back(std::move(m));
     }
     return messages;
+}
+
+// The view a run starts with, per scenario (its headline quantities, as the thesis's figures show
+// them): a table of data, the first entry whose sources the simulation offers.
+struct FirstView {
+    const char* scenario;  // "" matches any
+    struct Source {
+        const char* name;
+        const char* expression;
+        const char* transfer_function;
+    } a, b;  // b.name null: one source
+    float weight_a;
+};
+
+// Red-Green (the thesis's scale) over an opacity that is exactly zero for weak values, so that
+// empty-space skipping passes over the quiet plasma (the thesis's erf curve never reaches zero).
+constexpr const char* kFieldTransfer = R"({"colormap": "red-green", "opacity": {"points": [[0, 0], [0.12, 0], [1, 0.6]]}})";
+// |ρ| of all species: zero in the neutral plasma, the wake's exposed ions and compressed electrons
+// where it is not; blue to white, its faint values transparent.
+constexpr const char* kChargeTransfer =
+    R"({"points": [[0, 0.1, 0.3, 0.9], [0.5, 0.4, 0.7, 1], [1, 1, 1, 1]], "opacity": {"points": [[0, 0], [0.08, 0], [0.5, 0.5], [1, 0.9]]}})";
+constexpr FirstView kFirstViews[] = {
+    {"lwfa", {"E_magnitude", "", kFieldTransfer}, {"charge_density", "abs", kChargeTransfer}, 0.5f},
+    {"weibel", {"B_magnitude", "", kFieldTransfer}, {"charge_density", "abs", kChargeTransfer}, 0.7f},
+    {"khi", {"B_magnitude", "", kFieldTransfer}, {"charge_density", "abs", kChargeTransfer}, 0.7f},
+    {"", {"E_magnitude", "", kFieldTransfer}, {nullptr, nullptr, nullptr}, 1.0f},
+};
+
+Scene first_view(const std::string& scenario, const std::vector<std::string>& offered, int width, int height, const Grid& grid) {
+    auto has = [&](const char* name) { return name && std::find(offered.begin(), offered.end(), name) != offered.end(); };
+    for (const FirstView& v : kFirstViews) {
+        if (*v.scenario && scenario != v.scenario) continue;
+        if (!has(v.a.name) || (v.b.name && !has(v.b.name))) continue;
+        Scene scene = initial_scene(v.a.name, width, height, grid.cells, grid.spacing);
+        for (const FirstView::Source* s : {&v.a, &v.b}) {
+            if (!s->name) continue;
+            if (s == &v.b) scene.sources.emplace_back().name = s->name;
+            SourceSpec& spec = scene.sources.back();
+            spec.expression = s->expression;
+            spec.transfer_function = parse_transfer_function(s->transfer_function, "insitu");
+        }
+        scene.weight_a = v.weight_a;
+        return scene;
+    }
+    return initial_scene(offered[0], width, height, grid.cells, grid.spacing);
+}
+
+// Whether an expression keeps its field's unit (f(k·x) = k·f(x) for k > 0): then a range converts
+// to SI by the field's factor.
+bool keeps_unit(const std::string& text) {
+    Expression e = parse_expression(text, "expression");
+    for (int i = 0; i < e.count; ++i)
+        if (e.ops[i] != ScalarOp::mul && e.ops[i] != ScalarOp::abs && e.ops[i] != ScalarOp::negate) return false;
+    return true;
 }
 
 class Visualization final : public sim::Plugin {
@@ -108,12 +165,7 @@ public:
 
         for (const std::string& f : data.field_names()) sources_.push_back(f);
         if (sources_.empty()) throw Error("insitu: the simulation offers no fields");
-        std::string first = std::find(sources_.begin(), sources_.end(), "E_magnitude") != sources_.end() ? "E_magnitude" : sources_[0];
-        state_.scene = initial_scene(first, int(width_), int(height_), grid_.cells, grid_.spacing);
-        // Red-Green (the thesis's scale) over an opacity that is exactly zero for weak fields, so that
-        // empty-space skipping passes over the quiet plasma (the thesis's erf curve never reaches zero).
-        state_.scene.sources[0].transfer_function = parse_transfer_function(
-            R"({"colormap": "red-green", "opacity": {"points": [[0, 0], [0.12, 0], [1, 0.6]]}})", "insitu");
+        state_.scene = first_view(info_.scenario, sources_, int(width_), int(height_), grid_);
         state_.stream.quality = int(quality_);
         if (!scene_file_.empty()) {
             std::ifstream in(scene_file_);
@@ -259,9 +311,14 @@ private:
         // flag makes every rank skip the frame together, whatever failed where.
         int failed = !problem.empty();
         MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm_);
+        std::vector<net::SourceRange> ranges;
         if (!failed) {
             for (size_t s = 0; s < scene.sources.size(); ++s) {
-                if (!scene.sources[s].range_auto) continue;
+                const SourceSpec& spec = scene.sources[s];
+                if (!spec.range_auto) {
+                    ranges.push_back(source_range(spec, spec.range_min, spec.range_max));
+                    continue;
+                }
                 std::pair<float, float> r{0, 0};
                 try {
                     r = renderer_->local_range(scene, int(s));
@@ -272,6 +329,7 @@ private:
                 MPI_Allreduce(MPI_IN_PLACE, &r.first, 1, MPI_FLOAT, MPI_MIN, comm_);
                 MPI_Allreduce(MPI_IN_PLACE, &r.second, 1, MPI_FLOAT, MPI_MAX, comm_);
                 options.global_range[s] = r;
+                if (std::isfinite(r.first) && std::isfinite(r.second)) ranges.push_back(source_range(spec, r.first, r.second));
             }
         }
         ResidentImage mine;
@@ -347,6 +405,7 @@ private:
         h.request = state_.image_request;
         h.timings = {render_ms, composite_ms, 0, 0};
         h.dropped = link_->frames_dropped();
+        h.ranges = std::move(ranges);
         f.rgb = std::move(bytes);
         if (f.requested && stream) {
             // A requested image goes to its requester only: the stream gets this picture too, in its
@@ -385,6 +444,22 @@ private:
         view.component_stride = f.component_stride;
         renderer_->set_field(name, view);
         bound_.insert(name);
+        units_[name] = {f.unit_si, f.unit};
+    }
+
+    // The range a source was normalised with, in SI where its expression keeps the unit.
+    net::SourceRange source_range(const SourceSpec& spec, double lo, double hi) const {
+        net::SourceRange r;
+        r.source = spec.name;
+        r.min = lo;
+        r.max = hi;
+        auto unit = units_.find(spec.name);
+        if (unit != units_.end() && !unit->second.second.empty() && keeps_unit(spec.expression)) {
+            r.min = lo * unit->second.first;
+            r.max = hi * unit->second.first;
+            r.unit = unit->second.second;
+        }
+        return r;
     }
 
     // One line per message applied on this rank: its number, name, payload checksum and outcome,
@@ -404,7 +479,19 @@ private:
         std::vector<uint8_t> png = net::encode_png(rgb.data(), w, h, 6);
         std::ofstream out(file, std::ios::binary);
         out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
-        if (!out) std::fprintf(stderr, "insitu: cannot write %s\n", file);
+        out.close();
+        // The clients that turned the writer on hear of a failure (once, until a frame is written
+        // again); the run goes on.
+        if (!out) {
+            if (!png_failing_) {
+                std::string line = std::string("PNG writer: cannot write ") + file + ": " + std::strerror(errno);
+                std::fprintf(stderr, "insitu: %s\n", line.c_str());
+                link_->send(net::make_error(line));
+            }
+            png_failing_ = true;
+        } else {
+            png_failing_ = false;
+        }
     }
 
     net::SimState sim_state() const {
@@ -456,11 +543,13 @@ private:
     std::unique_ptr<Renderer> renderer_;
     std::unique_ptr<ResidentCompositor> resident_;
     std::set<std::string> bound_;  // fields handed to the renderer for this step
+    std::map<std::string, std::pair<double, std::string>> units_;  // a bound field's SI factor and unit
     std::unique_ptr<net::SimLink> link_;
     std::unique_ptr<FrameEncoder> encoder_;  // rank 0; before link_ in teardown
     uint64_t step_ = 0, data_step_ = 0, last_step_sent_ = ~uint64_t(0);
     bool data_fresh_ = false, view_changed_ = false, finished_ = false;
     bool stream_due_ = false;  // the stream has not had a frame of the current data and scene
+    bool png_failing_ = false;  // the PNG writer's last file could not be written (the clients were told)
     unsigned long long frames_ = 0;
     net::FrameTimings sum_;  // over all frames, for the summary at the end
     double prepare_ms_sum_ = 0, bind_ms_sum_ = 0, texture_ms_sum_ = 0;

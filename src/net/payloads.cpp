@@ -223,6 +223,12 @@ json to_json(const SimState& s) {
 }
 json to_json(const StreamSettings& s) { return {{"format", s.format}, {"quality", s.quality}, {"scale", s.scale}}; }
 
+json ranges_to_json(const std::vector<SourceRange>& ranges) {
+    json a = json::array();
+    for (const SourceRange& r : ranges) a.push_back({{"source", r.source}, {"min", r.min}, {"max", r.max}, {"unit", r.unit}});
+    return a;
+}
+
 json to_json(const ImageHeader& h) {
     return {{"step", h.step},
             {"time_s", h.time_s},
@@ -239,7 +245,8 @@ json to_json(const ImageHeader& h) {
               {"encode_ms", h.timings.encode_ms},
               {"total_ms", h.timings.total_ms}}},
             {"bytes", h.bytes},
-            {"dropped", h.dropped}};
+            {"dropped", h.dropped},
+            {"ranges", ranges_to_json(h.ranges)}};
 }
 
 Message make_sim_state(const SimState& state) { return make_json(MessageId::SimState, to_json(state)); }
@@ -383,7 +390,7 @@ ImageRequest image_request_from_json(const json& j) {
 ImageHeader image_header_from_json(const json& j) {
     const std::string what = "Image header";
     only_keys(j, {"step", "time_s", "width", "height", "format", "quality", "scale", "applied", "request", "timings",
-                  "bytes", "dropped", "fps"},
+                  "bytes", "dropped", "fps", "ranges"},
               what);
     ImageHeader h;
     h.step = u64_key(j, "step", what);
@@ -405,6 +412,29 @@ ImageHeader image_header_from_json(const json& j) {
     }
     if (j.contains("dropped")) h.dropped = u64_key(j, "dropped", what);
     if (j.contains("fps")) finite_key(j, "fps", what);
+    if (j.contains("ranges")) {
+        const json& a = j["ranges"];
+        const std::string rw = what + " ranges";
+        if (!a.is_array() || a.size() > 2) throw ProtocolError(rw + ": must be an array of at most 2 sources");
+        for (const json& r : a) {
+            only_keys(r, {"source", "min", "max", "unit"}, rw);
+            SourceRange range;
+            if (!r.contains("source") || !r["source"].is_string() || r["source"].get<std::string>().empty() ||
+                r["source"].get<std::string>().size() > kMaxNameBytes)
+                throw ProtocolError(rw + ": \"source\" must be a name of 1 to " + std::to_string(kMaxNameBytes) + " bytes");
+            range.source = r["source"].get<std::string>();
+            if (!r.contains("min") || !r.contains("max")) throw ProtocolError(rw + ": \"min\" and \"max\" are required");
+            range.min = finite_key(r, "min", rw);
+            range.max = finite_key(r, "max", rw);
+            if (range.min > range.max) throw ProtocolError(rw + ": \"min\" is above \"max\"");
+            if (r.contains("unit")) {
+                if (!r["unit"].is_string() || r["unit"].get<std::string>().size() > kMaxUnitBytes)
+                    throw ProtocolError(rw + ": \"unit\" must be a string of at most " + std::to_string(kMaxUnitBytes) + " bytes");
+                range.unit = r["unit"].get<std::string>();
+            }
+            h.ranges.push_back(std::move(range));
+        }
+    }
     if (j.contains("timings")) {
         const json& t = j["timings"];
         const std::string tw = what + " timings";

@@ -49,6 +49,16 @@ struct FrameTimings {
     double render_ms = 0, composite_ms = 0, encode_ms = 0, total_ms = 0;
 };
 
+// The range a source's values were mapped to [0, 1] with for this frame (after its expression),
+// in `unit` (SI) when the expression keeps the field's unit, else in the simulation's own units
+// (`unit` empty). min == max: the source is that value everywhere (clients say so).
+struct SourceRange {
+    std::string source;
+    double min = 0, max = 0;
+    std::string unit;
+};
+constexpr size_t kMaxUnitBytes = 16;
+
 // The JSON header in front of an Image's encoded bytes (PROTOCOL.md "The Image header").
 struct ImageHeader {
     uint64_t step = 0;
@@ -62,6 +72,7 @@ struct ImageHeader {
     FrameTimings timings;
     uint64_t bytes = 0;     // of the encoded image
     uint64_t dropped = 0;   // frames the sending thread dropped so far
+    std::vector<SourceRange> ranges;  // one per source of the frame's scene, in order (at most 2)
 };
 
 // A decoded Image: the header as values and as the JSON it came in (which may carry more keys,

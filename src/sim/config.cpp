@@ -1,6 +1,7 @@
 #include "sim/config.h"
 
 #include <cerrno>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -55,16 +56,27 @@ void apply_scenario_defaults(const std::string& scenario, SimConfig& c) {
         c.mobile_ions = true;
         c.steps = 2000;
     } else if (scenario == "lwfa") {
-        // PIConGPU's LaserWakefield example: cells of 0.1772 x 0.0443 x 0.1772 µm, 2 electrons per
-        // cell, a0 = 8 at 0.8 µm, 5 fs, waist 4.25 µm, laser from y-min, open boundaries.
-        c.cells = {64, 512, 64};
-        c.cell[0] = 0.1772e-6;
-        c.cell[1] = 0.0443e-6;
-        c.cell[2] = 0.1772e-6;
+        // A laser wakefield in the bubble regime that a laptop's two cores show within half a minute
+        // (docs/SIMULATION.md derives it): 1e20 cm⁻³ (λp = 3.3 µm, ω/ωp = 4.2), a0 = 2 at 0.8 µm,
+        // matched waist kp w0 = 2√a0 (1.5 µm), 2.5 fs σ of the intensity (cτ about λp/2), focused
+        // where the plasma's up-ramp ends. Cells λ/16 along the pulse, 0.25 µm across; a cold plasma
+        // on a lattice (no density noise), immobile ions, open boundaries, the laser from y-min.
+        c.cells = {32, 256, 32};
+        c.cell[0] = 0.25e-6;
+        c.cell[1] = 0.05e-6;
+        c.cell[2] = 0.25e-6;
+        c.density = 1e26;
         c.temperature = 0;
         c.ppc = 2;
+        c.placement = Placement::lattice;
         c.laser = LaserConfig{};
         c.laser.enabled = true;
+        c.laser.a0 = 2.0;
+        c.laser.duration = 2.5e-15;
+        c.laser.waist = 1.5e-6;
+        c.plasma_start = 2e-6;
+        c.plasma_ramp = 1e-6;
+        c.laser.focus = c.plasma_start + c.plasma_ramp;
         c.periodic[0] = c.periodic[1] = c.periodic[2] = false;
         c.steps = 2000;
     } else {
@@ -136,7 +148,10 @@ SimConfig parse_command_line(const std::vector<std::string>& args, OptionRegistr
             c.steps = integer();
             if (c.steps < 0) throw Error("-s: the number of steps must not be negative");
         } else if (flag == "-m") c.moving_window = true;
-        else if (flag == "--move-point") c.move_point = number();
+        else if (flag == "--move-point") {
+            c.move_point = number();
+            if (!(c.move_point > 0)) throw Error("--move-point: must be positive");
+        }
         else if (flag == "--periodic") {
             for (int a = 0; a < 3; ++a) c.periodic[a] = parse_bool(flag, value());
         } else if (flag == "--cell") {
@@ -180,7 +195,15 @@ SimConfig parse_command_line(const std::vector<std::string>& args, OptionRegistr
         else if (flag == "--absorber.cells") {
             c.absorber_cells = integer();
             if (c.absorber_cells < 0) throw Error("--absorber.cells: must not be negative");
-        } else if (flag == "--absorber.strength") c.absorber_strength = number();
+        } else if (flag == "--absorber.strength") {
+            c.absorber_strength = number();
+            if (!(c.absorber_strength >= 0)) throw Error("--absorber.strength: must not be negative");
+        } else if (flag == "--placement") {
+            std::string s = value();
+            if (s == "random") c.placement = Placement::random;
+            else if (s == "lattice" || s == "quiet") c.placement = Placement::lattice;
+            else throw Error("--placement: '" + s + "' (expected random or lattice)");
+        }
         else if (flag == "--plasma.start") c.plasma_start = number();
         else if (flag == "--plasma.ramp") c.plasma_ramp = number();
         else if (flag == "--laser") c.laser.enabled = parse_bool(flag, value());
@@ -240,6 +263,87 @@ double courant_limit(const double cell[3]) {
     return 1.0 / (kSpeedOfLight * std::sqrt(s));
 }
 
+namespace {
+
+std::string axis_name(int a) { return std::string(1, "xyz"[a]); }
+
+std::string microns(double metres) {
+    std::ostringstream s;
+    s.precision(3);
+    s << metres * 1e6 << " um";
+    return s.str();
+}
+
+// Every open axis gets its layers: the given --absorber.cells, or min(16, cells/8) but at least 4.
+// Whatever the size, at least kMinInterior cells (and no fewer than one layer's) stay between them.
+void check_absorbers(SimConfig& c) {
+    constexpr int kMinInterior = 8;
+    const bool given = c.absorber_cells >= 0;
+    bool any_open = false;
+    for (int a = 0; a < 3; ++a) {
+        c.absorber_layers[a] = 0;
+        if (c.periodic[a]) continue;
+        any_open = true;
+        const int n = given ? int(c.absorber_cells) : std::clamp(c.cells[a] / 8, 4, 16);
+        const int interior = c.cells[a] - 2 * n, needed = std::max(kMinInterior, n);
+        if (interior < needed)
+            throw Error((given ? "--absorber.cells " + std::to_string(n) : std::string("-g")) + ": open axis " + axis_name(a) +
+                        " has " + std::to_string(c.cells[a]) + " cells, and its absorbing layers (" + std::to_string(n) +
+                        " cells at each end" + (given ? "" : ", sized to the grid") + ") leave " + std::to_string(std::max(0, interior)) +
+                        " between them; at least " + std::to_string(needed) + " are needed: give more cells (-g), " +
+                        (given ? "fewer --absorber.cells" : "--absorber.cells N") + " or a periodic axis (--periodic)");
+        c.absorber_layers[a] = n;
+    }
+    if (any_open && !given && c.absorber_layers.x + c.absorber_layers.y + c.absorber_layers.z > 0)
+        c.notes.push_back("absorber: " + std::to_string(c.absorber_layers.x) + " x " + std::to_string(c.absorber_layers.y) + " x " +
+                          std::to_string(c.absorber_layers.z) +
+                          " cells at the open ends of x, y, z (sized to the grid; --absorber.cells N sets them)");
+}
+
+// The source sheet lies past the y-min absorber and before the y-max one; with the moving window
+// the pulse is in the box whole before the window starts moving (it then never carries the source
+// along); a beam wider than the box between the absorbers is said at start.
+void check_laser(SimConfig& c) {
+    const int ny = c.cells.y, layers = c.absorber_layers.y;
+    if (c.laser.plane < 0) c.laser.plane = layers + 1;
+    if (c.laser.plane < layers || c.laser.plane >= ny - layers)
+        throw Error("--laser.plane " + std::to_string(c.laser.plane) + ": the source must lie between the y absorbers (cells " +
+                    std::to_string(layers) + " to " + std::to_string(ny - layers - 1) + " of " + std::to_string(ny) + ")");
+    if (c.moving_window) {
+        // By default the peak rides where the pulse's front (3 σ of the field ahead) stays clear of
+        // the y-max absorber.
+        const double length = ny * c.cell[1], sigma = std::sqrt(2.0) * c.laser.duration * kSpeedOfLight;
+        const double front = c.absorber_layers.y * c.cell[1] + 3 * sigma;
+        const bool automatic = c.move_point < 0;
+        if (automatic) c.move_point = (length - front) / length;
+        const double start = window_start_time(c), end = laser_end_time(c.laser);
+        if (start < end) {
+            const double behind = (end - laser_peak_time(c.laser)) * kSpeedOfLight + laser_plane_y(c);
+            const double needed = automatic ? behind + front : behind / c.move_point;
+            std::ostringstream s;
+            s << "-m: the window would start moving " << (end - start) * 1e15 << " fs before the pulse (--duration "
+              << c.laser.duration * 1e15 << " fs) is injected whole; its peak must be able to reach --move-point " << c.move_point
+              << (automatic ? " (sized to the box)" : "") << " of the box while its tail is still behind the source: the box must be at least "
+              << int(std::ceil(needed / c.cell[1])) << " cells long along y (it has " << ny
+              << "), or the pulse shorter, or --move-point larger";
+            throw Error(s.str());
+        }
+        if (automatic)
+            c.notes.push_back("moving window: starts when the pulse's peak is " + microns(c.move_point * length) + " into the box, " +
+                              std::to_string(int(std::lround(start * 1e15))) + " fs from the start (--move-point " +
+                              std::to_string(c.move_point).substr(0, 5) + ")");
+    }
+    for (int a : {0, 2}) {
+        if (c.periodic[a]) continue;
+        const double half = 0.5 * (c.cells[a] - 2 * c.absorber_layers[a]) * c.cell[a];
+        if (c.laser.waist > half)
+            c.notes.push_back("laser: the waist (" + microns(c.laser.waist) + ") is wider than half the box between the absorbers along " +
+                              axis_name(a) + " (" + microns(half) + "): the absorbers take part of the beam");
+    }
+}
+
+}  // namespace
+
 void finish_config(SimConfig& c, int mpi_size) {
     long long ranks = 1LL * c.decomposition.x * c.decomposition.y * c.decomposition.z;
     if (ranks != mpi_size)
@@ -266,6 +370,19 @@ void finish_config(SimConfig& c, int mpi_size) {
     }
     if (c.laser.enabled && c.periodic[1]) throw Error("--laser: the laser enters from y-min, which must not be periodic");
     if (c.shape != 1 && c.shape != 2) throw Error("--shape: expected cic or tsc");
+    check_absorbers(c);
+    if (c.laser.enabled) check_laser(c);
+    if (c.move_point < 0) c.move_point = 0.9;  // without the laser: when light from y-min crossed 0.9 of the box
+}
+
+double laser_peak_time(const LaserConfig& l) { return 4.0 * std::sqrt(2.0) * l.duration; }
+double laser_end_time(const LaserConfig& l) { return 2.0 * laser_peak_time(l); }
+double laser_plane_y(const SimConfig& c) { return c.laser.plane * c.cell[1]; }
+
+double window_start_time(const SimConfig& c) {
+    const double length = c.move_point * c.cells.y * c.cell[1];
+    if (!c.laser.enabled) return length / kSpeedOfLight;
+    return laser_peak_time(c.laser) + (length - laser_plane_y(c)) / kSpeedOfLight;
 }
 
 std::string usage_text(const OptionRegistry& plugin_options) {
@@ -284,9 +401,14 @@ A 3D electromagnetic particle-in-cell simulation (Yee FDTD, Boris, Esirkepov), S
   --mobile-ions 0|1      push the ions     --ion-mass M  in electron masses
   --shape cic|tsc        --pusher boris|vay|hc    --smoothing N  binomial passes over J
   --seed N               random seed (particles are the same for any decomposition)
-  --absorber.cells N     --absorber.strength S   exponential damping exp(-S d^2) on open boundaries
+  --placement random|lattice   particles in a cell at random or on a regular lattice (quiet start)
+  --absorber.cells N     --absorber.strength S   exponential damping on open boundaries (docs/SIMULATION.md);
+                         default: min(16, cells/8), at least 4, per open axis
   --laser 0|1 --a0 A --wavelength M --duration S --waist M --focus Y --polarization x|z|circular
-                         Gaussian pulse entering at y-min along +y (lwfa turns it on)
+  --laser.plane J        Gaussian pulse from a source sheet at lab-frame y cell J (default: past the
+                         y-min absorber) along +y (lwfa turns it on)
+  --move-point F         -m: the window starts when the pulse's peak reached F of the box (default: where
+                         its front stays clear of the y-max absorber; 0.9 without the laser)
   --plasma.start M --plasma.ramp M   lwfa: vacuum then a linear ramp up to --density
   --backend cpu|cuda     --diag FILE.csv --diag.period N   energies and the Gauss-law residual
   --openPMD.period N --openPMD.file NAME    --progress SECONDS (stderr)   --quiet   --output DIR

@@ -20,10 +20,17 @@ struct LaserConfig {
     double wavelength = 0.8e-6;  // m
     double duration = 5e-15;     // s, σ of the intensity envelope (PIConGPU's PULSE_DURATION)
     double waist = 4.25e-6;      // m, 1/e radius of the field at focus
-    double focus = 4.62e-6;      // m, focus position along y from the window's y-min
+    double focus = 4.62e-6;      // m, focus position along y in the lab frame (from the first window's y-min)
     Polarization polarization = Polarization::linear_x;
-    int plane = -1;              // cell layer along y where it is injected (-1: just inside the absorber)
+    // The source sheet's cell layer along y, in the lab frame (the physical grid: it stays where it
+    // is when the window moves). -1: the first layer past the y-min absorber.
+    int plane = -1;
 };
+
+// Where a species' macro-particles start inside their cell: at random (a thermal plasma's noise)
+// or on a regular lattice of ppc = px·py·pz points (a "quiet start", PIConGPU's Quiet and WarpX's
+// NUniformPerCell): a cold plasma then starts without any density noise.
+enum class Placement { random, lattice };
 
 struct SimConfig {
     std::string scenario = "thermal";
@@ -31,7 +38,10 @@ struct SimConfig {
     Int3 cells{32, 32, 32};
     long long steps = 100;
     bool moving_window = false;
-    double move_point = 0.9;  // the window starts moving when light from y-min has crossed this fraction
+    // -m: the window starts moving when the pulse's peak (light from y-min without the laser) has
+    // crossed this fraction of the box (window_start_time). -1: finish_config picks it (with the
+    // laser, where the pulse's front stays clear of the y-max absorber; else 0.9).
+    double move_point = -1;
     bool periodic[3] = {true, true, true};
     double cell[3] = {5e-8, 5e-8, 5e-8};  // m
     double cfl = 0.99;       // fraction of the Courant limit (used when dt is 0)
@@ -48,8 +58,12 @@ struct SimConfig {
     Pusher pusher = Pusher::boris;
     long long smoothing = 0;   // binomial passes over J per step
     long long seed = 1;
-    long long absorber_cells = 32;
-    double absorber_strength = 1.0e-3;  // damping per step exp(-strength·d²), d in cells into the layer
+    Placement placement = Placement::random;
+    // Field absorber on every open boundary (exponential damping, fields.h). -1: sized to the grid,
+    // min(16, cells/8) but at least 4 per open axis; finish_config resolves it into absorber_layers.
+    long long absorber_cells = -1;
+    double absorber_strength = 1.0e-3;  // S: see Absorber (fields.h)
+    Int3 absorber_layers{0, 0, 0};      // resolved per axis by finish_config (0 on periodic axes)
     double plasma_start = 4e-6;  // lwfa: vacuum before the plasma (m, from y-min) ...
     double plasma_ramp = 4e-6;   // ... and the linear up-ramp
     LaserConfig laser;
@@ -63,6 +77,9 @@ struct SimConfig {
     bool quiet = false;
     std::string output_dir = ".";
     bool help = false;
+    // What finish_config chose for the user (sizes scaled to the grid, a beam wider than the box):
+    // one line each, printed at start by rank 0.
+    std::vector<std::string> notes;
 };
 
 // Fills `config` with the defaults of its scenario (lwfa, weibel, khi, langmuir, thermal).
@@ -74,8 +91,21 @@ void apply_scenario_defaults(const std::string& scenario, SimConfig& config);
 SimConfig parse_command_line(const std::vector<std::string>& args, OptionRegistry& plugin_options);
 
 // The checks that need the whole configuration: decomposition vs. MPI size, cell counts,
-// Courant limit (or computes dt from --cfl). Throws iris::Error.
+// Courant limit (or computes dt from --cfl), absorbers that leave an interior, a laser source
+// outside the absorbers, a moving window that starts only once the pulse is in the box. Resolves
+// the automatic sizes (absorber_layers) and says so in `notes`. Throws iris::Error.
 void finish_config(SimConfig& config, int mpi_size);
+
+// The laser pulse's timing at its source sheet (SI): the envelope peaks at laser_peak_time and the
+// sheet is silent after laser_end_time (it starts and ends at 3.4e-4 of the peak field).
+double laser_peak_time(const LaserConfig& laser);
+double laser_end_time(const LaserConfig& laser);
+// The source sheet's position along y in the lab frame (m), once finish_config placed it.
+double laser_plane_y(const SimConfig& config);
+// When the moving window starts (s): with the laser, when the pulse's peak has travelled from the
+// sheet to --move-point of the box (so the peak then rides at that place); without it, when light
+// from y-min has crossed that fraction of the box.
+double window_start_time(const SimConfig& config);
 
 // The Courant limit of the Yee scheme: c dt < 1 / sqrt(Σ 1/dx_a²).
 double courant_limit(const double cell[3]);

@@ -65,9 +65,8 @@ void advance_e(Fields& f, SolverStep s) {
 }
 
 void apply_absorber(Fields& f, const Absorber& a) {
-    if (a.cells <= 0) return;
     bool any = false;
-    for (int ax = 0; ax < 3; ++ax) any = any || a.open_low[ax] || a.open_high[ax];
+    for (int ax = 0; ax < 3; ++ax) any = any || (a.cells[ax] > 0 && (a.open_low[ax] || a.open_high[ax]));
     if (!any) return;
     Layout l = f.layout;
     VectorField e = f.view(f.e), b = f.view(f.b);
@@ -78,12 +77,12 @@ void apply_absorber(Fields& f, const Absorber& a) {
         for (int ax = 0; ax < 3; ++ax) {
             int g = cell[ax] + l.lo[ax];
             // Depth into the layer: `cells` at the outermost cell, 1 at the innermost damped one.
-            int low = a.cells - g, high = g - (a.global_cells[ax] - 1 - a.cells);
-            if (a.open_low[ax] && low > 0) exponent += float(low) * float(low);
-            if (a.open_high[ax] && high > 0) exponent += float(high) * float(high);
+            int low = a.cells[ax] - g, high = g - (a.global_cells[ax] - 1 - a.cells[ax]);
+            if (a.open_low[ax] && low > 0) exponent += a.strength[ax] * float(low) * float(low);
+            if (a.open_high[ax] && high > 0) exponent += a.strength[ax] * float(high) * float(high);
         }
         if (exponent == 0) return;
-        float factor = expf(-a.strength * exponent);
+        float factor = expf(-exponent);
         for (int c = 0; c < 3; ++c) {
             e.c[c][s] *= factor;
             b.c[c][s] *= factor;

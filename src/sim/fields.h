@@ -39,12 +39,15 @@ void advance_b(Fields& f, SolverStep s, float dt);
 // E += dt·(curl B - J).
 void advance_e(Fields& f, SolverStep s);
 
-// Exponential damping of E and B in `cells` layers next to every open global boundary:
-// multiplied by exp(-strength·d²) per step at depth d (1 at the outer edge ... cells), like
-// PIConGPU's ExponentialDamping field absorber.
+// Exponential damping of E and B in the layers next to every open global boundary, like
+// PIConGPU's ExponentialDamping absorber: multiplied per step by exp(-strength[a]·d²) at depth d
+// (1 at the innermost damped cell ... cells[a] at the outer edge) along each axis a. Simulation sets
+// strength[a] = S·(32/cells[a])³·(c dt/Δa) from --absorber.strength S, so that light crossing the
+// layer at normal incidence is damped by the same total, exp(-S·Σd²·(32/n)³) ≈ exp(-11) for the
+// default S = 1e-3, whatever the layer's thickness and the cell's size along the axis.
 struct Absorber {
-    int cells = 0;
-    float strength = 0;
+    Int3 cells{0, 0, 0};
+    float strength[3] = {0, 0, 0};
     bool open_low[3] = {false, false, false}, open_high[3] = {false, false, false};
     Int3 global_cells{0, 0, 0};
 };

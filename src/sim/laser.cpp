@@ -8,22 +8,24 @@
 
 namespace iris::sim {
 
-LaserSource make_laser(const LaserConfig& c, const Units& u, const double cell[3], Int3 global_cells, int absorber_cells,
-                       double dt) {
+LaserSource make_laser(const SimConfig& config, const Units& u) {
+    const LaserConfig& c = config.laser;
+    const double* cell = config.cell;
+    const Int3 global_cells = config.cells;
     LaserSource l;
     l.enabled = c.enabled;
     if (!c.enabled) return l;
-    l.plane = c.plane >= 0 ? c.plane : absorber_cells + 1;
-    if (l.plane >= global_cells.y) throw Error("--laser.plane: cell " + std::to_string(l.plane) + " is outside the grid");
+    if (c.plane < 0 || c.plane >= global_cells.y) throw Error("--laser.plane: cell " + std::to_string(c.plane) + " is outside the grid");
+    l.plane = c.plane;
     double omega_si = 2 * kPi * kSpeedOfLight / c.wavelength;
     l.omega = float(omega_si * u.time);
     l.amplitude = float(c.a0) * l.omega;
     l.waist = float(c.waist / u.length);
     l.rayleigh = float(kPi * c.waist * c.waist / c.wavelength / u.length);
-    double plane_y = (l.plane + 0.5) * cell[1];  // metres from the window's y-min
-    l.focus_distance = float((plane_y - c.focus) / u.length);
+    // J_x and J_z of the sheet sit on the node layer y = plane (E_x at (i+½, j, k)).
+    l.focus_distance = float((laser_plane_y(config) - c.focus) / u.length);
     l.sigma_t = float(std::sqrt(2.0) * c.duration / u.time);
-    l.t_peak = 4.0f * l.sigma_t;  // the pulse starts at 3.4e-4 of its peak field
+    l.t_peak = float(laser_peak_time(c) / u.time);  // 4 σ: the pulse starts at 3.4e-4 of its peak field
     l.centre_x = float(0.5 * global_cells.x * cell[0] / u.length);
     l.centre_z = float(0.5 * global_cells.z * cell[2] / u.length);
     l.dy = float(cell[1] / u.length);
@@ -31,18 +33,21 @@ LaserSource make_laser(const LaserConfig& c, const Units& u, const double cell[3
     l.polarization = c.polarization;
     // A plane wave leaving a one-layer current sheet of the Yee scheme has E = -J dy / (2 cos(k dy/2))
     // with k the numerical wave number along y: sin(k dy/2) = dy/(c dt) · sin(ω dt/2).
+    const double dt = config.dt;
     double half_k_dy = std::asin(std::min(1.0, cell[1] / (kSpeedOfLight * dt) * std::sin(0.5 * omega_si * dt)));
     l.sheet_gain = float(std::cos(half_k_dy));
     return l;
 }
 
-void add_laser_current(Fields& f, const LaserSource& laser, float t) {
+void add_laser_current(Fields& f, const LaserSource& laser, float t, int window_offset_y) {
     if (!laser.enabled) return;
     const Layout l = f.layout;
-    int local_y = laser.plane - l.lo.y;
+    // The sheet stays in the lab frame: a moved window sees it further back (finish_config lets the
+    // window move only once the pulse has left it, so it is never cut off).
+    int local_y = laser.plane - window_offset_y - l.lo.y;
     if (local_y < 0 || local_y >= l.cells.y) return;
     float envelope_arg = (t - laser.t_peak) / laser.sigma_t;
-    if (fabsf(envelope_arg) > 6.0f) return;  // below 1e-8 of the peak
+    if (fabsf(envelope_arg) > 4.0f) return;  // from and to 3.4e-4 of the peak (config.h: laser_end_time)
     const float envelope = laser.amplitude * expf(-0.5f * envelope_arg * envelope_arg);
     const LaserSource s = laser;
     VectorField J = f.view(f.j);

@@ -12,7 +12,7 @@ namespace iris::sim {
 // The pulse in internal units (lengths in x cells, times in dx/c).
 struct LaserSource {
     bool enabled = false;
-    int plane = 0;           // window y cell of the sheet
+    int plane = 0;           // lab-frame y cell (node layer) of the sheet
     float amplitude = 0;     // peak field E0 = a0·ω (internal units)
     float omega = 0;         // = k
     float waist = 0;         // w0
@@ -26,10 +26,11 @@ struct LaserSource {
     Polarization polarization = Polarization::linear_x;
 };
 
-LaserSource make_laser(const LaserConfig& c, const Units& u, const double cell[3], Int3 global_cells, int absorber_cells,
-                       double dt);
+// The source of config.laser (placed by finish_config) in internal units.
+LaserSource make_laser(const SimConfig& config, const Units& u);
 
-// Adds the sheet current of time t (internal units) to f.j on the owned cells of the plane.
-void add_laser_current(Fields& f, const LaserSource& laser, float t);
+// Adds the sheet current of time t (internal units) to f.j on the owned cells of the plane, whose
+// lab-frame layer lies `window_offset_y` cells further back in a moved window.
+void add_laser_current(Fields& f, const LaserSource& laser, float t, int window_offset_y);
 
 }  // namespace iris::sim

@@ -33,6 +33,7 @@ struct FieldRef {
     int guard = 0;               // guard cells stored on each side of the owned brick
     Vec3 stagger[3] = {{0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.5f}};
     double unit_si = 1.0;        // multiply a stored value by this to get SI (V/m, T, A/m², C/m³, J/m³, W/m²)
+    std::string unit;            // that SI unit's symbol ("V/m", "T", "A/m^2", "C/m^3", "J/m^3", "W/m^2")
 };
 
 // One species' particles, structure of arrays, in place. Positions are global cell coordinates
@@ -71,8 +72,8 @@ public:
     virtual double time() const = 0;  // seconds
     // Names of the grid quantities: "E", "B", "J" (3-vectors, staggered, in place) and derived
     // scalars computed on demand, each into memory of its own: "E_magnitude", "B_magnitude",
-    // "J_magnitude", "field_energy_density", "poynting_magnitude", "<species>_charge_density",
-    // "<species>_energy_density".
+    // "J_magnitude", "field_energy_density", "poynting_magnitude", "charge_density" (all species),
+    // "<species>_charge_density", "<species>_energy_density".
     virtual std::vector<std::string> field_names() const = 0;
     // The named quantity of the current step, valid until the next step (a derived one also until
     // the next call for the same name; asking for another leaves it be). Collective for derived

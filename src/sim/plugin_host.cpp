@@ -1,8 +1,13 @@
 #include "sim/plugin_host.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -50,6 +55,34 @@ bool stop_requested(MPI_Comm comm) {
 }
 
 // Returns false when a stop was requested while holding.
+// The output folder is made at start (with its parents) and probed for writing, so that a path
+// that cannot be used is one line before the first step, not a lost run at the first write.
+void prepare_output_dir(const std::string& dir, MPI_Comm comm) {
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    std::string problem;
+    if (rank == 0) {
+        std::error_code ec;
+        std::filesystem::create_directories(dir, ec);
+        if (ec) {
+            problem = "cannot create the folder '" + dir + "': " + ec.message();
+        } else {
+            const std::string probe = dir + "/.iris-write-test-" + std::to_string(::getpid());
+            std::FILE* f = std::fopen(probe.c_str(), "w");
+            if (!f) problem = "cannot write into the folder '" + dir + "': " + std::strerror(errno);
+            else {
+                std::fclose(f);
+                std::remove(probe.c_str());
+            }
+        }
+    }
+    int length = int(problem.size());
+    MPI_Bcast(&length, 1, MPI_INT, 0, comm);
+    problem.resize(size_t(length));
+    if (length) MPI_Bcast(problem.data(), length, MPI_CHAR, 0, comm);
+    if (!problem.empty()) throw Error("--output: " + problem);
+}
+
 bool hold_while_asked(std::vector<Plugin*>& loaded, uint64_t step, MPI_Comm comm) {
     bool holding = true;
     while (holding) {
@@ -79,6 +112,9 @@ int run_simulation(const std::vector<std::string>& args, const std::vector<Plugi
         return 0;
     }
     finish_config(config, size);
+    if (rank == 0 && !config.quiet)
+        for (const std::string& note : config.notes) std::fprintf(stderr, "iris-sim: %s\n", note.c_str());
+    prepare_output_dir(config.output_dir, comm);
     // Collective: every rank parsed the same command line.
     if (config.backend == Backend::cuda) use_device_of_local_rank(comm);
     if (config.openpmd_period > 0 && !openpmd_available())
@@ -126,8 +162,15 @@ int run_simulation(const std::vector<std::string>& args, const std::vector<Plugi
             auto t1 = Clock::now();
             uint64_t step = sim.step_index();
             if (log && log->due(step)) log->write(sim);
-            if (config.openpmd_period > 0 && step % uint64_t(config.openpmd_period) == 0)
-                write_mesh_brick(sim.domain().comm(), openpmd_pattern, collect_mesh_brick(sim));
+            if (config.openpmd_period > 0 && step % uint64_t(config.openpmd_period) == 0) {
+                // A failed write (a full disk, a removed folder) loses that step's file, not the run:
+                // every rank throws alike (collective), rank 0 says so and the steps go on.
+                try {
+                    write_mesh_brick(sim.domain().comm(), openpmd_pattern, collect_mesh_brick(sim));
+                } catch (const Error& e) {
+                    if (rank == 0) std::fprintf(stderr, "iris-sim: step %llu: no openPMD output: %s\n", (unsigned long long)step, e.what());
+                }
+            }
             auto t2 = Clock::now();
             for (Plugin* p : loaded) {
                 uint64_t period = p->period(), start = p->start();

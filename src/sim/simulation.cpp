@@ -52,14 +52,16 @@ Simulation::Simulation(const SimConfig& config, MPI_Comm comm) : config_(config)
     charge_density_ = float(1.0 / (cell_volume * units_.density));
     push_.charge_density = charge_density_;
 
-    absorber_.cells = int(c.absorber_cells);
-    absorber_.strength = float(c.absorber_strength);
+    absorber_.cells = c.absorber_layers;
     absorber_.global_cells = c.cells;
     for (int a = 0; a < 3; ++a) {
         absorber_.open_low[a] = !c.periodic[a] && domain_->at_boundary(a, 0);
         absorber_.open_high[a] = !c.periodic[a] && domain_->at_boundary(a, 1);
+        const int n = c.absorber_layers[a];
+        if (n > 0) absorber_.strength[a] = float(c.absorber_strength * std::pow(32.0 / n, 3) * kSpeedOfLight * c.dt / c.cell[a]);
     }
-    laser_ = make_laser(c.laser, units_, c.cell, c.cells, int(c.absorber_cells), c.dt);
+    laser_ = make_laser(c, units_);
+    window_start_ = window_start_time(c) / units_.time;
 
     if (c.ppc > 0) {
         const double theta = c.temperature / kElectronRestEnergyKeV;  // kT / m_e c²
@@ -71,6 +73,8 @@ Simulation::Simulation(const SimConfig& config, MPI_Comm comm) : config_(config)
         electrons.weight = float(c.density * cell_volume / double(c.ppc));
         electrons.thermal_u = float(std::sqrt(theta));
         electrons.global_cells = c.cells;
+        electrons.placement = c.placement;
+        electrons.lattice = lattice_for(int(c.ppc));
         if (c.scenario == "lwfa") {
             electrons.profile_start = float(c.plasma_start / c.cell[1]);
             electrons.profile_ramp = float(c.plasma_ramp / c.cell[1]);
@@ -125,7 +129,7 @@ void Simulation::step() {
     f.j.zero();
     for (auto& s : species_) push_and_deposit(*s, f, push_);
     sum_current_copies(f);
-    add_laser_current(f, laser_, float((step_ + 0.5) * solver_.dt));
+    add_laser_current(f, laser_, float((step_ + 0.5) * solver_.dt), window_offset_y_);
     float* j = f.j.data();
     d.add_guards(&j, 1);
     j_guards_valid_ = false;
@@ -160,11 +164,10 @@ void Simulation::step() {
     ++step_;
 
     if (config_.moving_window) {
-        // Light from y-min has crossed move_point of the box: keep the window on it.
-        double travelled = double(step_) * solver_.dt;  // c t in x cells
-        double start = config_.move_point * config_.cells.y / solver_.inv_d[1];
-        if (travelled >= start) {
-            int due = int(std::floor((travelled - start) * solver_.inv_d[1])) + 1;
+        // From its start (config.h: window_start_time) the window moves at c, a cell at a time.
+        double moved = (double(step_) * solver_.dt - window_start_) * solver_.inv_d[1];  // y cells light went since
+        if (moved >= 0) {
+            int due = int(std::floor(moved)) + 1;
             while (window_offset_y_ < due) shift_window();
         }
     }
@@ -250,7 +253,7 @@ SimulationInfo Simulation::info() const {
 
 std::vector<std::string> Simulation::field_names() const {
     std::vector<std::string> names = {"E", "B", "J", "E_magnitude", "B_magnitude", "J_magnitude",
-                                      "field_energy_density", "poynting_magnitude"};
+                                      "field_energy_density", "poynting_magnitude", "charge_density"};
     for (auto& s : species_) {
         names.push_back(s->name() + "_charge_density");
         names.push_back(s->name() + "_energy_density");
@@ -275,21 +278,24 @@ FieldRef Simulation::vector_ref(Buffer<float>& f, int kind) {
         r.stagger[1] = {0.5f, 0.0f, 0.5f};
         r.stagger[2] = {0.5f, 0.5f, 0.0f};
         r.unit_si = units_.bfield;
+        r.unit = "T";
     } else {  // E and J
         r.stagger[0] = {0.5f, 0.0f, 0.0f};
         r.stagger[1] = {0.0f, 0.5f, 0.0f};
         r.stagger[2] = {0.0f, 0.0f, 0.5f};
         r.unit_si = kind == 0 ? units_.efield : units_.current_density;
+        r.unit = kind == 0 ? "V/m" : "A/m^2";
     }
     return r;
 }
 
-FieldRef Simulation::scalar_ref(Buffer<float>& memory, double unit_si) {
+FieldRef Simulation::scalar_ref(Buffer<float>& memory, double unit_si, const char* unit) {
     FieldRef r = vector_ref(memory, 0);
     r.components = 1;
     r.component_stride = 0;
     for (auto& s : r.stagger) s = {0.5f, 0.5f, 0.5f};
     r.unit_si = unit_si;
+    r.unit = unit;
     return r;
 }
 
@@ -321,32 +327,54 @@ FieldRef Simulation::field(const std::string& name) {
     // Derived, cell-centred scalars into the name's own memory; owned cells computed, guards exchanged.
     const std::vector<std::string> known = field_names();
     if (std::find(known.begin(), known.end(), name) == known.end())
-        throw Error("field '" + name + "': unknown (known: E, B, J, E_magnitude, ... <species>_charge_density)");
+        throw Error("field '" + name + "': unknown (known: E, B, J, E_magnitude, ... charge_density, <species>_charge_density)");
     Buffer<float>& memory = derived_[name];
     if (memory.size() != size_t(l.volume()) || memory.backend() != f.backend()) memory = Buffer<float>(f.backend(), size_t(l.volume()));
     float* out = memory.data();
     const int64_t sx = 1, sy = l.stride(1), sz = l.stride(2);
     double unit = 1;
+    const char* symbol = "";
     VectorField e = f.view(f.e), b = f.view(f.b), j = f.view(f.j);
     if (name == "E_magnitude") {
         derive_cells(f.backend(), l, out, [=] IRIS_CPU_GPU(int64_t s) { return length(centred(e, s, sx, sy, sz, false)); });
-        unit = units_.efield;
+        unit = units_.efield, symbol = "V/m";
     } else if (name == "B_magnitude") {
         derive_cells(f.backend(), l, out, [=] IRIS_CPU_GPU(int64_t s) { return length(centred(b, s, sx, sy, sz, true)); });
-        unit = units_.bfield;
+        unit = units_.bfield, symbol = "T";
     } else if (name == "J_magnitude") {
         fill_j_guards();
         derive_cells(f.backend(), l, out, [=] IRIS_CPU_GPU(int64_t s) { return length(centred(j, s, sx, sy, sz, false)); });
-        unit = units_.current_density;
+        unit = units_.current_density, symbol = "A/m^2";
     } else if (name == "field_energy_density") {
         derive_cells(f.backend(), l, out, [=] IRIS_CPU_GPU(int64_t s) {
             Vec3 ev = centred(e, s, sx, sy, sz, false), bv = centred(b, s, sx, sy, sz, true);
             return 0.5f * (dot(ev, ev) + dot(bv, bv));
         });
-        unit = units_.energy_density;
+        unit = units_.energy_density, symbol = "J/m^3";
     } else if (name == "poynting_magnitude") {
         derive_cells(f.backend(), l, out, [=] IRIS_CPU_GPU(int64_t s) { return length(cross(centred(e, s, sx, sy, sz, false), centred(b, s, sx, sy, sz, true))); });
-        unit = units_.energy_density * kSpeedOfLight;
+        unit = units_.energy_density * kSpeedOfLight, symbol = "W/m^2";
+    } else if (name == "charge_density") {
+        // All species together: zero in a neutral plasma, the wake's exposed ions and compressed
+        // electrons where it is not. Where the species cancel to float32 round-off (below 1e-5 of
+        // the charge present, Σ|q|n), it is zero: otherwise an automatic range would magnify the
+        // round-off of a neutral start into a picture.
+        Buffer<float>& present = derived_["(charge present)"];
+        if (present.size() != memory.size() || present.backend() != f.backend()) present = Buffer<float>(f.backend(), memory.size());
+        memory.zero();
+        present.zero();
+        float* abs_out = present.data();
+        for (auto& sp : species_) {
+            deposit_density(*sp, l, out, 0, 0.5f, config_.shape, charge_density_, charge_density_);
+            const float sign = sp->charge() < 0 ? -1.0f : 1.0f;
+            deposit_density(*sp, l, abs_out, 0, 0.5f, config_.shape, sign * charge_density_, charge_density_);
+        }
+        float* both[2] = {out, abs_out};
+        domain_->add_guards(both, 2, 1);
+        launch(f.backend(), "charge round-off", l.volume(), [=] IRIS_CPU_GPU(int64_t n) {
+            if (fabsf(out[n]) <= 1e-5f * abs_out[n]) out[n] = 0.0f;
+        });
+        unit = units_.charge_density, symbol = "C/m^3";
     } else {
         Species* species = nullptr;
         int what = -1;
@@ -358,9 +386,10 @@ FieldRef Simulation::field(const std::string& name) {
         deposit_density(*species, l, out, what, 0.5f, config_.shape, charge_density_, charge_density_);
         domain_->add_guards(&out, 1, 1);
         unit = what == 0 ? units_.charge_density : units_.energy_density;
+        symbol = what == 0 ? "C/m^3" : "J/m^3";
     }
     domain_->fill_guards(&out, 1, 1);
-    return scalar_ref(memory, unit);
+    return scalar_ref(memory, unit, symbol);
 }
 
 ParticleRef Simulation::particles(const std::string& name) {

@@ -81,7 +81,7 @@ private:
     void load_plasma(Box3 cells);
     void shift_window();
     FieldRef vector_ref(Buffer<float>& f, int kind);
-    FieldRef scalar_ref(Buffer<float>& memory, double unit_si);
+    FieldRef scalar_ref(Buffer<float>& memory, double unit_si, const char* unit);
     void fill_j_guards();
 
     SimConfig config_;
@@ -97,6 +97,7 @@ private:
     float charge_density_ = 0;  // normalised density of one real particle per cell
     uint64_t step_ = 0;
     int window_offset_y_ = 0;
+    double window_start_ = 0;  // internal time at which the moving window starts
     bool j_guards_valid_ = false;
     bool timing_ = false;
     StepTimings timings_;

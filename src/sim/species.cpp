@@ -25,6 +25,24 @@ ParticleArrays Species::arrays() {
     return a;
 }
 
+Int3 lattice_for(int ppc) {
+    Int3 best{1, ppc, 1};
+    double best_spread = double(ppc);
+    for (int nx = 1; nx <= ppc; ++nx) {
+        if (ppc % nx) continue;
+        for (int nz = 1; nz <= ppc / nx; ++nz) {
+            if ((ppc / nx) % nz) continue;
+            const int ny = ppc / nx / nz;
+            const double spread = double(std::max({nx, ny, nz})) / double(std::min({nx, ny, nz}));
+            if (spread < best_spread || (spread == best_spread && ny > best.y)) {
+                best = {nx, ny, nz};
+                best_spread = spread;
+            }
+        }
+    }
+    return best;
+}
+
 void Species::reserve(int64_t n) {
     if (n <= capacity_) return;
     int64_t capacity = std::max<int64_t>(n, capacity_ + capacity_ / 4 + 1024);
@@ -59,9 +77,17 @@ void load_kernel(Backend backend, ParticleArrays a, int64_t first, const Layout 
         int gx = box.lo.x + i - l.guard + l.lo.x, gy = box.lo.y + j - l.guard + l.lo.y, gz = box.lo.z + k - l.guard + l.lo.z;
         int py = gy + offset_y;
         uint64_t key = uint64_t(gx) + uint64_t(p.global_cells.x) * (uint64_t(py) + (1ull << 32) * uint64_t(gz));
-        float x = float(gx) + uniform(p.seed, key, q, 0);
-        float y = float(gy) + uniform(p.seed, key, q, 1);
-        float z = float(gz) + uniform(p.seed, key, q, 2);
+        float x, y, z;
+        if (p.placement == Placement::lattice) {
+            const int qx = q % p.lattice.x, qy = (q / p.lattice.x) % p.lattice.y, qz = q / (p.lattice.x * p.lattice.y);
+            x = float(gx) + (float(qx) + 0.5f) / float(p.lattice.x);
+            y = float(gy) + (float(qy) + 0.5f) / float(p.lattice.y);
+            z = float(gz) + (float(qz) + 0.5f) / float(p.lattice.z);
+        } else {
+            x = float(gx) + uniform(p.seed, key, q, 0);
+            y = float(gy) + uniform(p.seed, key, q, 1);
+            z = float(gz) + uniform(p.seed, key, q, 2);
+        }
         // Momenta draw from their own seed, so that two species loaded with the same position
         // seed share positions (a neutral start) and still move independently.
         uint64_t ms = p.momentum_seed;

@@ -11,6 +11,7 @@
 #include "sim/domain.h"
 #include "sim/fields.h"
 #include "sim/layout.h"
+#include "sim/config.h"
 #include "sim/pusher.h"
 
 namespace iris::sim {
@@ -39,7 +40,14 @@ struct PlasmaLoad {
     // Density profile along y, in cells of the physical grid: zero before `start`, rising
     // linearly over `ramp`, then 1. start = ramp = 0 is uniform.
     float profile_start = 0, profile_ramp = 0;
+    // A lattice start puts the ppc particles of a cell on lattice.x · lattice.y · lattice.z points
+    // ((q + ½)/n along each axis); Placement::random draws their offsets.
+    Placement placement = Placement::random;
+    Int3 lattice{1, 1, 1};
 };
+
+// ppc as nx·ny·nz, as near a cube as it factors (ties: the most points along y).
+Int3 lattice_for(int ppc);
 
 class Species {
 public:

@@ -30,7 +30,7 @@ grep -q '^token clitoken$' "$work/out" || fail "token line"
 [ -n "$sim_port" ] && [ -n "$http_port" ] || fail "ports not printed"
 url=http://127.0.0.1:$http_port
 
-"$sim" --scenario lwfa -g 8 64 8 -s 1000000 --quiet --output "$work" --insitu.period 1 \
+"$sim" --scenario lwfa -g 16 64 16 -s 1000000 --quiet --output "$work" --insitu.period 1 \
   --insitu.serverport "$sim_port" --insitu.name clisim --insitu.imagewidth 96 --insitu.imageheight 64 &
 sim_pid=$!
 for _ in $(seq 300); do "$client" --server "$url" list | grep -q '^clisim ' && break; sleep 0.1; done

@@ -53,7 +53,22 @@ assert all(float(r["sim_ms"]) > 0 and float(r["plugins_ms"]) >= 0 for r in rows)
 # The two phases on the device's clock lie within the step.
 assert all(0 < float(r["particles_ms"]) + float(r["fields_ms"]) <= float(r["sim_ms"]) * 1.05 + 0.05 for r in rows), rows
 PY
-"$sim" --scenario lwfa -g 8 64 8 -m --absorber.cells 4 --plasma.start 1e-6 --plasma.ramp 0 -s 80 --quiet && pass || fail "lwfa with moving window"
+# Configurations that cannot be right (absorbers over the whole axis, a source inside one, a window
+# that would move before the pulse is in) are one line at start, naming the flags.
+bad "--absorber.cells 32: open axis x has 32 cells" --scenario lwfa -g 32 256 32 --absorber.cells 32
+bad "-g: open axis x has 12 cells" --scenario lwfa -g 12 256 12
+bad "--laser.plane 2: the source must lie between the y absorbers" --scenario lwfa --laser.plane 2
+bad "-m: the window would start moving" --scenario lwfa -g 32 128 32 -m
+bad "--move-point: must be positive" --scenario lwfa -m --move-point 0
+bad "--placement: 'grid'" --placement grid
+bad "--output: cannot create the folder" --output /proc/iris-no/such -g 8 8 8 -s 1
+# The defaults say what they chose for the grid.
+"$sim" --scenario lwfa -g 16 192 16 -m -s 2 2> "$dir/notes.txt" > /dev/null && grep -q "absorber: 4 x 16 x 4 cells" "$dir/notes.txt" &&
+  grep -q "moving window: starts when the pulse's peak is" "$dir/notes.txt" && pass || fail "lwfa notes: $(cat "$dir/notes.txt")"
+# --output to a folder that does not exist yet: made at start, the run's files in it.
+"$sim" -g 8 8 8 --ppc 1 -s 2 --quiet --openPMD.period 2 --output "$dir/made/for/it" && [ -f "$dir/made/for/it/simData_2.h5" ] &&
+  pass || fail "--output into a new folder"
+"$sim" --scenario lwfa -g 16 192 16 -m --plasma.start 1e-6 --plasma.ramp 0 -s 80 --quiet && pass || fail "lwfa with moving window"
 
 echo "iris-sim cli: $passed passed, $failures failed"
 [ "$failures" -eq 0 ]

@@ -71,7 +71,7 @@ TEST(MovingWindow, FollowsTheLightAndKeepsThePlasma) {
     c.plasma_ramp = 0;
     c.ppc = 1;
     c.moving_window = true;
-    c.absorber_cells = 4;
+    c.periodic[0] = c.periodic[2] = true;  // 8 cells across: the window's axis alone is open
     finish_config(c, mpi_size());
     Simulation sim(c, MPI_COMM_WORLD);
     const int steps = 300;

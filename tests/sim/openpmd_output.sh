@@ -11,9 +11,10 @@ done
 if [ -z "$python" ]; then echo "h5py is not installed (Debian: python3-h5py): skipping"; exit 77; fi
 dir="$(mktemp -d)"
 trap 'rm -rf "$dir"' EXIT
-"$2" --oversubscribe -np 2 "$1" --scenario lwfa -d 1 2 1 -g 8 64 8 -s 20 -m --openPMD.period 10 \
-  --openPMD.file run_%T.h5 --output "$dir" --quiet
-"$python" - "$dir" <<'PY'
+# The output folder does not exist yet: iris-sim makes it (with its parents) before the first step.
+"$2" --oversubscribe -np 2 "$1" --scenario lwfa -d 1 2 1 -g 16 192 16 -s 20 -m --openPMD.period 10 \
+  --openPMD.file run_%T.h5 --output "$dir/new/run" --quiet
+"$python" - "$dir/new/run" <<'PY'
 import sys, h5py
 d = sys.argv[1]
 for step in (10, 20):
@@ -32,7 +33,7 @@ for step in (10, 20):
             assert key in m.attrs, (name, key)
         assert [a.decode() if isinstance(a, bytes) else a for a in m.attrs["axisLabels"]] == ["z", "y", "x"]
         for c in "xyz":
-            assert m[c].shape == (8, 64, 8), (name, c, m[c].shape)
+            assert m[c].shape == (16, 192, 16), (name, c, m[c].shape)
             assert "unitSI" in m[c].attrs and "position" in m[c].attrs, (name, c)
     e = meshes["E"]
     assert abs(e["z"][:]).max() > 0 or abs(e["x"][:]).max() > 0, "the laser left no field"

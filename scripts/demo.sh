@@ -13,11 +13,12 @@ sim_port=${IRIS_SIM_PORT:-8100}
 token=${IRIS_TOKEN:-$(od -An -N12 -tx1 /dev/urandom | tr -d ' \n')}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader
 if command -v nvidia-smi > /dev/null && nvidia-smi -L > /dev/null 2>&1 && build/apps/iris-sim --help 2>&1 | grep -q cuda; then
-  ranks=${IRIS_RANKS:-2}; backend=cuda; grid="128 512 128"; size="1024 768"
+  ranks=${IRIS_RANKS:-2}; backend=cuda
 else
-  ranks=${IRIS_RANKS:-4}; backend=cpu; grid="32 128 32"; size="480 360"
+  ranks=${IRIS_RANKS:-4}; backend=cpu
   export OMP_NUM_THREADS=1  # the ranks share the cores
 fi
+read -r -a sim_args <<< "$(scripts/demo-args.sh "$backend" "$ranks")"
 
 pids=()
 stop() {
@@ -31,11 +32,8 @@ trap stop INT TERM EXIT
 build/apps/iris-server --sim-port "$sim_port" --http-port "$http_port" --token "$token" &
 pids+=($!)
 sleep 0.5
-read -r w h <<< "$size"
-mpirun --oversubscribe --bind-to none -np "$ranks" build/apps/iris-sim --scenario lwfa -d 1 "$ranks" 1 -g $grid -m -s 1000000 \
-  --backend "$backend" --progress 10 --output "${IRIS_OUTPUT:-demo-output}" \
-  --insitu.period 1 --insitu.serverport "$sim_port" --insitu.name lwfa \
-  --insitu.imagewidth "$w" --insitu.imageheight "$h" &
+mpirun --oversubscribe --bind-to none -np "$ranks" build/apps/iris-sim "${sim_args[@]}" -s 1000000 \
+  --progress 10 --output "${IRIS_OUTPUT:-demo-output}" --insitu.serverport "$sim_port" --insitu.name lwfa &
 pids+=($!)
 echo
 echo "Iris is running: open http://127.0.0.1:$http_port/?token=$token  (Ctrl-C stops)"

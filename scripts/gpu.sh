@@ -4,7 +4,8 @@
 #                               libraries and the OpenMPI runtime, and pack it all into
 #                               .gpu-carry/bundle.tar.gz (the folder to name in the device's carry)
 #   scripts/gpu.sh run [TASKS]  there: unpack, then the tasks: tests (ctest -L gpu), sanitizer
-#                               (compute-sanitizer memcheck, racecheck, synccheck) and the parts of
+#                               (compute-sanitizer memcheck, racecheck, synccheck), frames (the demo
+#                               and the thesis-size bubble with iris-server, frames saved) and the parts of
 #                               scripts/bench-all.sh: 7.1 7.2 target (all: the three), 7.3, composite
 #                               (7.4), pic, insitu (the plugin's overhead and the latency), weak,
 #                               ceilings; report: every part not yet measured on this machine, then
@@ -82,8 +83,43 @@ run)
           grep -h "ERROR SUMMARY\|LEAK SUMMARY\|RACECHECK SUMMARY\|PASSED\|FAILED" "$logs/sanitizer-$tool-$1.log" | tee -a "$logs/sanitizer.log"
         done
       done ;;
+    frames)
+      # What a user sees on the GPU: the demo (scripts/demo-args.sh cuda) and the bubble at the
+      # thesis's size (256 x 1024 x 256, the parameters of LaserWakefield.NonlinearBubble*), each
+      # with iris-server on loopback; frames saved by iris-client at a few steps come back in
+      # $OUT/frames.tgz, the simulations' logs beside them.
+      echo "== frames"
+      mkdir -p "$logs/frames"
+      b=.gpu/build/apps
+      "$b/iris-server" --sim-port 0 --http-port 0 --token gpu-frames > "$logs/frames/server.log" 2>&1 &
+      server=$!
+      for _ in $(seq 100); do grep -q "^http-port" "$logs/frames/server.log" && break; sleep 0.1; done
+      sim_port=$(awk '$1 == "sim-port" { print $2 }' "$logs/frames/server.log")
+      url=http://127.0.0.1:$(awk '$1 == "http-port" { print $2 }' "$logs/frames/server.log")
+      read -r -a demo <<< "$(scripts/demo-args.sh cuda 1)"
+      bubble=(--scenario lwfa -m -g 256 1024 256 --cell 0.1e-6 0.05e-6 0.1e-6 --density 5.03e25 --ppc 1 --a0 4
+              --duration 3e-15 --waist 3e-6 --plasma.start 2e-6 --plasma.ramp 2e-6 --focus 4e-6 --backend cuda
+              --insitu.period 1 --insitu.imagewidth 1280 --insitu.imageheight 720)
+      for run in demo bubble; do
+        if [ $run = demo ]; then args=("${demo[@]}" -s 700); at="150 300 450 650"; else args=("${bubble[@]}" -s 800); at="300 500 700 790"; fi
+        "$b/iris-sim" "${args[@]}" --progress 5 --output "$logs/frames/$run-output" --insitu.serverport "$sim_port" \
+          --insitu.name $run > "$logs/frames/$run.log" 2>&1 &
+        sim=$!
+        for step in $at; do
+          while kill -0 $sim 2> /dev/null; do
+            now=$("$b/iris-client" --server "$url" list 2> /dev/null | awk -v n=$run '$1 == n { print $4 }')
+            [ -n "$now" ] && [ "$now" -ge "$step" ] && break
+            sleep 0.5
+          done
+          "$b/iris-client" --server "$url" --sim $run save --frames 1 --out "$logs/frames/$run-$step/" >> "$logs/frames/client.log" 2>&1 || true
+        done
+        wait $sim || echo "$run: iris-sim exited with $?"
+        tail -3 "$logs/frames/$run.log"
+      done
+      kill $server 2> /dev/null || true
+      (cd "$logs" && tar -czf frames.tgz frames && rm -rf frames) ;;
     fresh) rm -rf .gpu/report ;;
-    *) echo "unknown task $task (expected tests, sanitizer, 7.1, 7.2, target, all, 7.3, composite, pic, insitu, weak, ceilings, report, fresh)"; status=2 ;;
+    *) echo "unknown task $task (expected tests, sanitizer, frames, 7.1, 7.2, target, all, 7.3, composite, pic, insitu, weak, ceilings, report, fresh)"; status=2 ;;
     esac
   done
   # One implementation of every measurement: scripts/bench-all.sh, here on the bundle's binaries.
@@ -107,7 +143,7 @@ run)
   exit $status
   ;;
 *)
-  echo "usage: scripts/gpu.sh build | run [tests sanitizer 7.1 7.2 target all 7.3 composite pic insitu weak ceilings report fresh]" >&2
+  echo "usage: scripts/gpu.sh build | run [tests sanitizer frames 7.1 7.2 target all 7.3 composite pic insitu weak ceilings report fresh]" >&2
   exit 2
   ;;
 esac

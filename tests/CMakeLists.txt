@@ -43,14 +43,14 @@ add_subdirectory(bench)
 # decomposition comparison under real mpirun with 8 ranks. The gpu-labelled runs repeat them on
 # the CUDA backend with larger sizes (IRIS_SIM_TEST_LARGE).
 add_executable(iris_sim_tests sim/sim_test_main.cpp sim/unit_test.cpp sim/validation_test.cpp sim/mpi_test.cpp
-  sim/plugin_host_test.cpp sim/lwfa_test.cpp)
+  sim/plugin_host_test.cpp sim/lwfa_test.cpp sim/scenario_test.cpp)
 target_include_directories(iris_sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sim)
 target_link_libraries(iris_sim_tests PRIVATE iris_sim GTest::gtest)
 # Oversubscribed ranks yield instead of spinning in MPI waits (8 ranks on CI's 2 cores).
 set(iris_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1")
 foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*:PluginHost.*" "langmuir|Langmuir.*" "vacuum|VacuumLight.*:UpperHybrid.*:Laser.*" "weibel|Weibel.*"
         "khi|KelvinHelmholtz.*" "thermal|Thermal.*"
-        "lwfa|LaserWakefield.*")
+        "lwfa|LaserWakefield.*" "scenarios|Scenarios.*")
   string(REPLACE "|" ";" parts "${group}")
   list(GET parts 0 name)
   list(GET parts 1 filter)

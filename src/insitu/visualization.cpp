@@ -166,6 +166,10 @@ public:
         for (const std::string& f : data.field_names()) sources_.push_back(f);
         if (sources_.empty()) throw Error("insitu: the simulation offers no fields");
         state_.scene = first_view(info_.scenario, sources_, int(width_), int(height_), grid_);
+        // On CPU cores the first view samples every second smallest cell (a quarter of the default's
+        // samples; the lwfa cells are 5 times longer across than along the pulse), so that a laptop
+        // keeps pace with the run; steering changes it like any key.
+        if (info_.backend == Backend::cpu) state_.scene.step = 2.0f;
         state_.stream.quality = int(quality_);
         if (!scene_file_.empty()) {
             std::ifstream in(scene_file_);

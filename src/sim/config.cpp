@@ -74,7 +74,7 @@ void apply_scenario_defaults(const std::string& scenario, SimConfig& c) {
         c.laser.a0 = 2.0;
         c.laser.duration = 2.5e-15;
         c.laser.waist = 1.5e-6;
-        c.plasma_start = 2e-6;
+        c.plasma_start = 1e-6;
         c.plasma_ramp = 1e-6;
         c.laser.focus = c.plasma_start + c.plasma_ramp;
         c.periodic[0] = c.periodic[1] = c.periodic[2] = false;

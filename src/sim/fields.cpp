@@ -90,18 +90,17 @@ void apply_absorber(Fields& f, const Absorber& a) {
     });
 }
 
-void smooth_current(Fields& f, Buffer<float>& scratch) {
-    Layout l = f.layout;
-    int64_t volume = l.volume();
-    float* J = f.j.data();
-    float* tmp = scratch.data();
-    // Separable: one 1-2-1 pass per axis, J -> scratch -> J -> ...; guards stay as they were
+void smooth_binomial(Backend backend, const Layout& l, float* data, int components, float* scratch) {
+    const int64_t volume = l.volume();
+    float* J = data;
+    float* tmp = scratch;
+    // Separable: one 1-2-1 pass per axis, data -> scratch -> data -> ...; guards stay as they were
     // (filled by the caller), the owned cells need only one guard layer per axis.
     for (int axis = 0; axis < 3; ++axis) {
         int64_t stride = l.stride(axis);
         const float* src = axis % 2 == 0 ? J : tmp;
         float* dst = axis % 2 == 0 ? tmp : J;
-        launch(f.backend(), "smooth current", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) {
+        launch(backend, "smooth", components * volume, [=] IRIS_CPU_GPU(int64_t t) {
             int64_t n = t % volume;
             int i = int(n % l.extent.x), j = int((n / l.extent.x) % l.extent.y), k = int(n / (int64_t(l.extent.x) * l.extent.y));
             int p = axis == 0 ? i : (axis == 1 ? j : k);
@@ -114,8 +113,10 @@ void smooth_current(Fields& f, Buffer<float>& scratch) {
         });
     }
     // Three passes end in scratch: copy back.
-    launch(f.backend(), "smooth current copy", 3 * volume, [=] IRIS_CPU_GPU(int64_t t) { J[t] = tmp[t]; });
+    launch(backend, "smooth copy", components * volume, [=] IRIS_CPU_GPU(int64_t t) { J[t] = tmp[t]; });
 }
+
+void smooth_current(Fields& f, Buffer<float>& scratch) { smooth_binomial(f.backend(), f.layout, f.j.data(), 3, scratch.data()); }
 
 void field_energy(Fields& f, double out[2]) {
     Layout l = f.layout;

@@ -53,8 +53,10 @@ struct Absorber {
 };
 void apply_absorber(Fields& f, const Absorber& a);
 
-// One binomial (1-2-1 per axis) pass over J; the guards must be filled first. `scratch` holds
-// 3·volume floats.
+// One binomial (1-2-1 per axis) pass over `components` arrays of the layout (each `volume` floats,
+// one after the other); the guards must be filled first. `scratch` holds components·volume floats.
+void smooth_binomial(Backend backend, const Layout& l, float* data, int components, float* scratch);
+// The same pass over J (3 components).
 void smooth_current(Fields& f, Buffer<float>& scratch);
 
 // Σ over owned cells of (E² + B²)/2 (internal units): {E part, B part}.

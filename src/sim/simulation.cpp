@@ -218,6 +218,13 @@ const Buffer<float>& Simulation::charge_density() {
 double Simulation::gauss_residual() {
     const Buffer<float>& rho = charge_density();
     const Layout l = fields_->layout;
+    // With --smoothing the field sees the filtered current S J; the filter commutes with the
+    // discrete divergence, so div E follows S ρ: the same passes over ρ (its guards refreshed).
+    for (long long pass = 0; pass < config_.smoothing; ++pass) {
+        float* r = rho_.data();
+        domain_->fill_guards(&r, 1, 1);
+        smooth_binomial(config_.backend, l, r, 1, scratch_.data());
+    }
     VectorField e = fields_->view(fields_->e);
     const float* r = rho.data();
     const float ix = solver_.inv_d[0], iy = solver_.inv_d[1], iz = solver_.inv_d[2];
@@ -356,23 +363,15 @@ FieldRef Simulation::field(const std::string& name) {
         unit = units_.energy_density * kSpeedOfLight, symbol = "W/m^2";
     } else if (name == "charge_density") {
         // All species together: zero in a neutral plasma, the wake's exposed ions and compressed
-        // electrons where it is not. Where the species cancel to float32 round-off (below 1e-5 of
-        // the charge present, Σ|q|n), it is zero: otherwise an automatic range would magnify the
-        // round-off of a neutral start into a picture.
-        Buffer<float>& present = derived_["(charge present)"];
-        if (present.size() != memory.size() || present.backend() != f.backend()) present = Buffer<float>(f.backend(), memory.size());
+        // electrons where it is not. Below 1e-5 of the configured density's charge e·n it is zero:
+        // what the species leave there is float32 round-off (about 1e-7 of each), which an automatic
+        // range would magnify into a picture of a neutral start.
         memory.zero();
-        present.zero();
-        float* abs_out = present.data();
-        for (auto& sp : species_) {
-            deposit_density(*sp, l, out, 0, 0.5f, config_.shape, charge_density_, charge_density_);
-            const float sign = sp->charge() < 0 ? -1.0f : 1.0f;
-            deposit_density(*sp, l, abs_out, 0, 0.5f, config_.shape, sign * charge_density_, charge_density_);
-        }
-        float* both[2] = {out, abs_out};
-        domain_->add_guards(both, 2, 1);
+        for (auto& sp : species_) deposit_density(*sp, l, out, 0, 0.5f, config_.shape, charge_density_, charge_density_);
+        domain_->add_guards(&out, 1, 1);
+        const float floor = float(1e-5 * config_.density / units_.density);
         launch(f.backend(), "charge round-off", l.volume(), [=] IRIS_CPU_GPU(int64_t n) {
-            if (fabsf(out[n]) <= 1e-5f * abs_out[n]) out[n] = 0.0f;
+            if (fabsf(out[n]) <= floor) out[n] = 0.0f;
         });
         unit = units_.charge_density, symbol = "C/m^3";
     } else {

@@ -56,7 +56,8 @@ public:
 
     // Collective measurements.
     Energies energies();
-    // max over nodes of |div E - ρ/ε0| relative to e·n/ε0 of the configured density.
+    // max over nodes of |div E - ρ/ε0| relative to e·n/ε0 of the configured density; with
+    // --smoothing, ρ passed through the same binomial filter as J.
     double gauss_residual();
 
     SimulationInfo info() const;

@@ -364,5 +364,101 @@ TEST(LaserWakefield, MovingWindowFollowsThePulseAndTheLinearWakeBehindIt) {
     EXPECT_NEAR(electrons / ions, 1.0, 1e-3);
 }
 
+TEST(LaserWakefield, NonlinearBubbleHasTheRadiusOfLuEtAl) {
+    // The bubble regime at the thesis's size (256 x 1024 x 256, the device): a0 = 4 matched to the
+    // plasma (kp w0 = 2√a0, Lu et al. 2007), 5e25 m^-3 (λp = 4.7 µm), cτ_FWHM about 2R/3. Behind the
+    // pulse the electrons are blown out of a cavity of radius R ≈ 2√a0/kp = 3 µm (within 25 %);
+    // electrons that the bubble traps ride its back at γ above the wake's γφ = ω/ωp (printed).
+    if (!large()) GTEST_SKIP() << "the thesis's size: on the device (IRIS_SIM_TEST_LARGE=1)";
+    SimConfig c = lwfa(4.0);
+    c.cells = {256, 1024, 256};
+    c.cell[0] = c.cell[2] = 0.1e-6;
+    c.cell[1] = 0.05e-6;
+    c.density = 5.03e25;
+    c.ppc = 1;
+    c.laser.duration = 3e-15;
+    c.laser.waist = 3e-6;
+    c.plasma_start = 2e-6;
+    c.plasma_ramp = 2e-6;
+    c.laser.focus = c.plasma_start + c.plasma_ramp;
+    c.moving_window = true;
+    finish_config(c, 1);
+    Simulation sim(c, MPI_COMM_SELF);
+    const Units& u = sim.units();
+    const double kp = plasma_frequency(c.density) / kSpeedOfLight;  // 1/m
+    const double radius_theory = 2 * std::sqrt(c.laser.a0) / kp;
+    const double n0 = c.density / u.density;
+    const double gamma_phase = 2 * kPi * kSpeedOfLight / c.laser.wavelength / plasma_frequency(c.density);
+    const Layout& l = sim.fields().layout;
+    // Until the pulse's peak is 6 plasma wavelengths into the plasma.
+    const double until_y = c.plasma_start + c.plasma_ramp + 6 * 2 * kPi / kp;
+    const int lo = c.absorber_layers.y, hi = c.cells.y - c.absorber_layers.y;
+    double peak_y = 0;
+    double u_max = 0;
+    auto max_forward_momentum = [&] {
+        Species* e = sim.find_species("electrons");
+        std::vector<float> uy(size_t(e->count()));
+        detail::copy(Backend::cpu, uy.data(), c.backend, e->component(4), uy.size() * sizeof(float));
+        return uy.empty() ? 0.0 : double(*std::max_element(uy.begin(), uy.end()));
+    };
+    for (int n = 0; n < 4000; ++n) {
+        sim.step();
+        if (sim.step_index() % 50) continue;
+        peak_y = (centroid(laser_on_axis(sim), lo, hi) + sim.window_offset().y) * c.cell[1];
+        u_max = max_forward_momentum();
+        std::printf("bubble run: step %llu, pulse at %.1f um, window offset %d, largest u_y of the electrons %.2f\n",
+                    (unsigned long long)sim.step_index(), peak_y * 1e6, sim.window_offset().y, u_max);
+        if (peak_y > until_y) break;
+    }
+    ASSERT_GT(peak_y, until_y) << "the pulse did not get far enough";
+    // The cavity on the axis: from the pulse's centroid backwards, where the electron density stays
+    // below n0/10; its middle is the bubble's centre.
+    std::vector<float> rho = owned_field(sim, "electrons_charge_density");
+    auto density = [&](int i, int j, int k) { return -double(rho[size_t(i + int64_t(l.cells.x) * (j + int64_t(l.cells.y) * k))]) / n0; };
+    const int ci = l.cells.x / 2, ck = l.cells.z / 2;
+    auto on_axis = [&](int j) {
+        double s = 0;
+        for (int k = ck - 1; k <= ck; ++k)
+            for (int i = ci - 1; i <= ci; ++i) s += density(i, j, k);
+        return s / 4;
+    };
+    const int pulse_j = int(centroid(laser_on_axis(sim), lo, hi));
+    int front = -1, back = -1;
+    for (int j = pulse_j; j > lo; --j) {
+        if (front < 0 && on_axis(j) < 0.1) front = j;
+        if (front >= 0 && on_axis(j) >= 0.1) {
+            back = j + 1;
+            break;
+        }
+    }
+    ASSERT_GT(front, 0) << "no cavity behind the pulse";
+    ASSERT_GT(back, 0) << "the cavity reaches the window's back";
+    const int centre = (front + back) / 2;
+    // Its radius at the centre: where the azimuthal mean of the density climbs back over n0/2.
+    std::vector<double> sum(size_t(l.cells.x), 0.0);
+    std::vector<int> count(size_t(l.cells.x), 0);
+    for (int k = 0; k < l.cells.z; ++k)
+        for (int i = 0; i < l.cells.x; ++i) {
+            const int r = int(std::hypot(i + 0.5 - ci, k + 0.5 - ck));
+            if (r >= l.cells.x / 2) continue;
+            sum[size_t(r)] += density(i, centre, k);
+            ++count[size_t(r)];
+        }
+    double radius = -1;
+    for (int r = 1; r < l.cells.x / 2; ++r)
+        if (count[size_t(r)] && sum[size_t(r)] / count[size_t(r)] >= 0.5) {
+            radius = (r + 0.5) * c.cell[0];
+            break;
+        }
+    const double length = (front - back) * c.cell[1];
+    std::printf("bubble (a0 %.1f, n %.3g m^-3, kp w0 %.2f): radius %.2f um at the centre (Lu et al. 2 sqrt(a0)/kp = %.2f um), "
+                "cavity length on the axis %.2f um (lambda_p %.2f um); largest u_y %.2f (gamma_phi of the wake %.2f)\n",
+                c.laser.a0, c.density, kp * c.laser.waist, radius * 1e6, radius_theory * 1e6, length * 1e6, 2 * kPi / kp * 1e6,
+                u_max, gamma_phase);
+    EXPECT_NEAR(radius / radius_theory, 1.0, 0.25);
+    // Electrons faster than the wake (u_y above γφ) are trapped and ride it: docs/SIMULATION.md
+    // records what this run reaches against Lu et al.'s energy gain over its distance.
+}
+
 }  // namespace
 }  // namespace iris::sim

@@ -58,6 +58,24 @@ TEST(Ranks, EachRankOfAHostTakesItsOwnDevice) {
 }
 
 TEST(GaussLaw, ResidualStaysAtRoundOffTSC) { gauss_law(2); }
+
+TEST(GaussLaw, ResidualHonoursSmoothing) {
+    // Two binomial passes over J: div E follows the filtered ρ, which the residual compares with.
+    SimConfig c = scenario_config("thermal", Int3{16, 16, 16});
+    c.decomposition = decomposition_for(mpi_size());
+    c.temperature = 10;
+    c.ppc = 4;
+    c.smoothing = 2;
+    finish_config(c, mpi_size());
+    Simulation sim(c, MPI_COMM_WORLD);
+    double worst = 0;
+    for (int n = 1; n <= 100; ++n) {
+        sim.step();
+        if (n % 25 == 0) worst = std::max(worst, sim.gauss_residual());
+    }
+    if (mpi_rank() == 0) std::printf("Gauss law (TSC, 2 smoothing passes, %d ranks): largest residual %.3g\n", mpi_size(), worst);
+    EXPECT_LT(worst, 1e-5);
+}
 TEST(GaussLaw, ResidualStaysAtRoundOffCIC) { gauss_law(1); }
 
 TEST(MovingWindow, FollowsTheLightAndKeepsThePlasma) {

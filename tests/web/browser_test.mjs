@@ -187,7 +187,25 @@ async function run() {
       const img = await grab(page);
       return coverage(img) > MIN_COVERAGE ? img : null;
     }, 120000, 500);
-    check(true, `the image is not empty (${(coverage(first) * 100).toFixed(1)} % of pixels not background, step ${await shownStep(page)})`);
+    const firstStep = await shownStep(page);
+    check(true, `the image is not empty (${(coverage(first) * 100).toFixed(1)} % of pixels not background, step ${firstStep})`);
+    // The demo's first view: the pulse in E and the wake in |ρ|, each source's range in the read-out.
+    await until("the ranges read-out", async () => /E_magnitude .*V\/m/.test(await page.textContent("#ranges")) &&
+      /charge_density/.test(await page.textContent("#ranges")));
+    check(true, `the ranges read-out says: ${await page.textContent("#ranges")}`);
+    const notice = await page.textContent("#constant-notice");
+    if (await page.isVisible("#constant-notice")) check(/everywhere at step \d+/.test(notice), `a constant source is said in words: ${notice}`);
+    await screenshot(page, "demo-first");
+    // Running, the pulse moves: a later frame differs, and is still not empty.
+    const later = await until("a frame of a later step that differs", async () => {
+      await page.waitForTimeout(500);
+      const s = await shownStep(page);
+      if (s === null || s < firstStep + 16) return null;
+      const img = await grab(page);
+      return changed(first, img) > MIN_CHANGED && coverage(img) > MIN_COVERAGE ? img : null;
+    }, 120000, 100);
+    check(true, `the pulse moves: step ${firstStep} → ${await shownStep(page)} changed ${(changed(first, later) * 100).toFixed(1)} % of the pixels, ${(coverage(later) * 100).toFixed(1)} % not background`);
+    await screenshot(page, "demo-later");
     const frame0 = await iris(page, "s.frame");
     check(frame0.width > 0 && frame0.height > 0, `the frame header is ${frame0.width}×${frame0.height} ${frame0.format}`);
     check((await page.textContent("#conn-state")).includes("connected"), "the status says connected");

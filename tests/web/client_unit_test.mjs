@@ -9,7 +9,7 @@ import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
 import test from "node:test";
 
-import { parseText, parseFrame, checkScene, Msg } from "../../web/js/protocol.js";
+import { parseText, parseFrame, checkScene, Msg, describeRanges, formatValue } from "../../web/js/protocol.js";
 import { orbit, pan, zoom, defaultCamera, length, sub, dot, normalize } from "../../web/js/camera.js";
 import { erf, erfOpacity, describe, opacityAt } from "../../web/js/transfer.js";
 import { COLORMAP_NAMES, colormapColor } from "../../web/js/colormaps.js";
@@ -33,6 +33,23 @@ test("frames: a good one parses", () => {
   assert.equal(r.value.header.step, 12);
   assert.equal(r.value.mime, "image/jpeg");
   assert.equal(r.value.bytes.length, 7);
+});
+
+test("frames: the ranges a frame was rendered with, and a constant source said in words", () => {
+  const ranges = [
+    { source: "E_magnitude", min: 0, max: 1.234e12, unit: "V/m" },
+    { source: "charge_density", min: 0, max: 0, unit: "C/m^3" },
+  ];
+  const r = parseFrame(frame({ ...goodHeader, ranges }));
+  assert.ok(r.ok, r.error);
+  const d = describeRanges(r.value.header);
+  assert.deepEqual(d.lines, ["E_magnitude 0 … 1.23e12 V/m", "charge_density 0 C/m³ everywhere"]);
+  assert.equal(d.notice, "charge_density is 0 C/m³ everywhere at step 12");
+  assert.equal(describeRanges({ step: 1, ranges: [ranges[0]] }).notice, "");
+  assert.equal(formatValue(-3.5e-7, "T"), "-3.5e-7 T");
+  assert.equal(formatValue(12.345), "12.3");
+  for (const bad of [[{ source: "E", min: 2, max: 1 }], [{ min: 0, max: 1 }], [{ source: "E", min: 0, max: "1" }], [1, 2, 3], "x"])
+    assert.equal(parseFrame(frame({ ...goodHeader, ranges: bad })).ok, false, JSON.stringify(bad));
 });
 
 test("frames: malformed ones are refused with a reason, never thrown", () => {

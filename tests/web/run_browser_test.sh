@@ -1,5 +1,5 @@
 #!/bin/bash
-# ctest's browser test: starts a real iris-server and a small CPU simulation with the visualization
+# ctest's browser test: starts a real iris-server and the demo's CPU simulation with the visualization
 # plugin (under mpirun), then drives the browser client in headless Chromium (browser_test.mjs).
 #
 #   run_browser_test.sh IRIS_SERVER IRIS_SIM MPIEXEC ARTIFACT_DIR
@@ -63,14 +63,13 @@ answers "$url/api/simulations" || { echo "iris-server does not answer on $url"; 
 ranks=${IRIS_SIM_RANKS:-2}
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1} OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
   OMPI_MCA_btl=self,vader OMPI_MCA_rmaps_base_oversubscribe=1
-# A small wakefield: ranks along y (the laser's axis), visualization every step.
+# The demo's wakefield (scripts/demo-args.sh, the CPU variant): ranks along y, the laser's axis.
 mkdir -p "$artifacts/sim-output"
+read -r -a demo_args <<< "$("$root/scripts/demo-args.sh" cpu "$ranks")"
 # shellcheck disable=SC2086
-"$mpiexec" --oversubscribe -np "$ranks" "$sim_bin" -d 1 "$ranks" 1 -g 32 64 32 -s 1000000 --scenario lwfa --ppc 1 \
-  --output "$artifacts/sim-output" \
-  --insitu.period 1 --insitu.serverip 127.0.0.1 --insitu.serverport "$sim_port" \
-  --insitu.imagewidth 320 --insitu.imageheight 240 --insitu.name "$name" ${IRIS_SIM_ARGS:-} \
-  > "$artifacts/sim.log" 2>&1 &
+"$mpiexec" --oversubscribe -np "$ranks" "$sim_bin" "${demo_args[@]}" -s 1000000 \
+  --output "$artifacts/sim-output" --insitu.serverip 127.0.0.1 --insitu.serverport "$sim_port" \
+  --insitu.name "$name" ${IRIS_SIM_ARGS:-} > "$artifacts/sim.log" 2>&1 &
 pids+=($!)
 
 status=0

@@ -2,7 +2,7 @@
 // the gallery together (docs/CLIENT.md is the user guide, docs/PROTOCOL.md the contract).
 
 import { Connection } from "./connection.js";
-import { Msg } from "./protocol.js";
+import { Msg, describeRanges } from "./protocol.js";
 import { CameraControls } from "./controls.js";
 import { DEFAULT_CAMERA, copyCamera, defaultCamera, length, sub } from "./camera.js";
 import { TransferEditor } from "./transfer.js";
@@ -235,6 +235,11 @@ function onShown(frame) {
   const kb = typeof h.bytes === "number" ? ` · ${(h.bytes / 1024).toFixed(0)} KiB` : "";
   const dropped = h.dropped ? ` · dropped ${h.dropped}` : "";
   $("timings").textContent = `${parts.length ? parts.join(" · ") + " ms · " : ""}${size}${kb}${dropped}`;
+  // The range each source was mapped with, and a word where a source is one value everywhere.
+  const ranges = describeRanges(h);
+  $("ranges").textContent = ranges.lines.join(" · ");
+  $("constant-notice").textContent = ranges.notice;
+  $("constant-notice").hidden = !ranges.notice;
 }
 
 // The frame rates and this browser's cost per frame; the counters also go into the read-out's data

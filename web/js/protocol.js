@@ -169,10 +169,47 @@ export function parseFrame(buffer) {
     for (const [k, v] of Object.entries(header.timings))
       if (!isFiniteNumber(v)) return fail(`frame header: timings.${k} is not a number`);
   }
+  if (header.ranges !== undefined) {
+    // The range each source was mapped to [0, 1] with (SI in `unit`, when given).
+    if (!Array.isArray(header.ranges) || header.ranges.length > 2) return fail("frame header: ranges is not a list of at most 2");
+    for (const r of header.ranges) {
+      if (!isObject(r) || typeof r.source !== "string" || !r.source || r.source.length > 128) return fail("frame header: a range has no source name");
+      if (!isFiniteNumber(r.min) || !isFiniteNumber(r.max) || r.min > r.max) return fail("frame header: a range is not min <= max");
+      if (r.unit !== undefined && (typeof r.unit !== "string" || r.unit.length > 16)) return fail("frame header: a range's unit is not a short string");
+    }
+  }
   const bytes = new Uint8Array(buffer, 4 + headerLength);
   const magic = header.format === "jpeg" ? JPEG_MAGIC : PNG_MAGIC;
   if (!startsWith(bytes, magic)) return fail(`frame bytes are not a ${header.format} file`);
   return ok({ header, bytes, mime: header.format === "jpeg" ? "image/jpeg" : "image/png" });
+}
+
+/** A value for people: three significant digits, exponents as 1.2e12, units with superscripts. */
+export function formatValue(v, unit = "") {
+  let text;
+  if (v === 0) text = "0";
+  else if (Math.abs(v) >= 1e-2 && Math.abs(v) < 1e4) text = String(Number(v.toPrecision(3)));
+  else text = v.toExponential(2).replace(/\.?0+e/, "e").replace("e+", "e");
+  const u = unit.replace("^2", "²").replace("^3", "³");
+  return u ? `${text} ${u}` : text;
+}
+
+/**
+ * The ranges of a frame as lines for the read-out, and the notice for sources that are one value
+ * everywhere (their picture is empty: nothing varies to map to colour).
+ */
+export function describeRanges(header) {
+  const lines = [], constant = [];
+  for (const r of header.ranges ?? []) {
+    const unit = r.unit ?? "";
+    if (r.min === r.max) {
+      lines.push(`${r.source} ${formatValue(r.min, unit)} everywhere`);
+      constant.push(`${r.source} is ${formatValue(r.min, unit)} everywhere at step ${header.step}`);
+    } else {
+      lines.push(`${r.source} ${formatValue(r.min)} … ${formatValue(r.max, unit)}`);
+    }
+  }
+  return { lines, notice: constant.join("; ") };
 }
 
 // --- client → server steering messages ------------------------------------------------------------

@@ -10,6 +10,7 @@
 #include <ctime>
 #include <limits>
 #include <set>
+#include <type_traits>
 
 #include "core/error.h"
 
@@ -225,11 +226,73 @@ const char* kComponentNames[3] = {"x", "y", "z"};
 // Rank 0's open file: the metadata written, one dataset per record component waiting for data.
 struct OpenFile {
     Id file;
-    std::vector<std::vector<Id>> datasets;  // [record][component]
+    std::vector<std::vector<Id>> datasets;           // [record][component]
+    std::vector<std::vector<Id>> particle_datasets;  // [species][kParticleDatasets]
 };
 
+// A particle record component's dataset, in the order the data are sent: per species position
+// x y z, positionOffset x y z, momentum x y z, weighting.
+constexpr int kParticleDatasets = 10;
+
+void set_record_attributes(hid_t record, std::array<double, 7> dimension, double time_offset, uint32_t macro_weighted,
+                           double weighting_power) {
+    set_doubles(record, "unitDimension", std::vector<double>(dimension.begin(), dimension.end()));
+    set_double(record, "timeOffset", time_offset);
+    set_uint32(record, "macroWeighted", macro_weighted);
+    set_double(record, "weightingPower", weighting_power);
+}
+
+void create_species(hid_t particles, const OpenPMDSpecies& sp, long long total, const OpenPMDGrid& grid,
+                    std::vector<Id>& datasets) {
+    const std::string what = "cannot create species " + sp.name;
+    Id group(checked(H5Gcreate2(particles, sp.name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), what), H5Gclose);
+    set_double(group, "particleShape", sp.particle_shape);
+    set_string(group, "currentDeposition", "Esirkepov");
+    set_string(group, "particlePush", sp.particle_push);
+    set_string(group, "particleInterpolation", "uniform");  // the staggered grid, the deposit's shape
+    set_string(group, "particleSmoothing", "none");
+    hsize_t n[1] = {hsize_t(total)};
+    Id space(checked(H5Screate_simple(1, n, nullptr), "dataspace"), H5Sclose);
+    const std::array<double, 7> length{1, 0, 0, 0, 0, 0, 0}, momentum{1, 1, -1, 0, 0, 0, 0}, none{};
+    auto vector_record = [&](const char* name, hid_t type, std::array<double, 7> dimension, double time_offset,
+                             double weighting_power, const double unit[3]) {
+        Id record(checked(H5Gcreate2(group, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), what), H5Gclose);
+        set_record_attributes(record, dimension, time_offset, 0, weighting_power);
+        for (int c = 0; c < 3; ++c) {
+            Id dataset(checked(H5Dcreate2(record, kComponentNames[c], type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), what),
+                       H5Dclose);
+            set_double(dataset, "unitSI", unit[c]);
+            datasets.push_back(std::move(dataset));
+        }
+    };
+    const double cell[3] = {grid.cell_size[0], grid.cell_size[1], grid.cell_size[2]};
+    const double mc = sp.mass * 299792458.0;
+    const double per_momentum[3] = {mc, mc, mc};
+    vector_record("position", H5T_IEEE_F32LE, length, 0.0, 0.0, cell);
+    vector_record("positionOffset", H5T_STD_I32LE, length, 0.0, 0.0, cell);
+    vector_record("momentum", H5T_IEEE_F32LE, momentum, sp.momentum_time_offset, 1.0, per_momentum);
+    Id weighting(checked(H5Dcreate2(group, "weighting", H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), what),
+                 H5Dclose);
+    set_record_attributes(weighting, none, 0.0, 1, 1.0);
+    set_double(weighting, "unitSI", 1.0);
+    datasets.push_back(std::move(weighting));
+    // Constant records: a group holding the value (SI) and the shape instead of a dataset.
+    auto constant = [&](const char* name, double value, std::array<double, 7> dimension) {
+        Id record(checked(H5Gcreate2(group, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), what), H5Gclose);
+        set_record_attributes(record, dimension, 0.0, 0, 1.0);
+        set_double(record, "unitSI", 1.0);
+        set_double(record, "value", value);
+        Id shape_space(checked(H5Screate_simple(1, std::array<hsize_t, 1>{1}.data(), nullptr), "dataspace"), H5Sclose);
+        uint64_t shape = uint64_t(total);
+        write_attribute(record, "shape", H5T_STD_U64LE, shape_space, &shape);
+    };
+    constant("charge", sp.charge, {0, 0, 1, 1, 0, 0, 0});  // A s
+    constant("mass", sp.mass, {0, 1, 0, 0, 0, 0, 0});      // kg
+}
+
 OpenFile create_file(const std::string& temporary, const std::string& format, const OpenPMDIteration& iteration,
-                     const OpenPMDGrid& grid, const std::vector<OpenPMDMesh>& meshes) {
+                     const OpenPMDGrid& grid, const std::vector<OpenPMDMesh>& meshes,
+                     const std::vector<OpenPMDSpecies>& species, const std::vector<long long>& totals) {
     OpenFile out;
     out.file = Id(checked(H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "cannot create"),
                   H5Fclose);
@@ -303,6 +366,14 @@ OpenFile create_file(const std::string& temporary, const std::string& format, co
             out.datasets.back().push_back(std::move(dataset));
         }
     }
+    if (!species.empty()) {
+        Id particles(checked(H5Gcreate2(it, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "cannot create particles"),
+                     H5Gclose);
+        for (size_t s = 0; s < species.size(); ++s) {
+            out.particle_datasets.emplace_back();
+            create_species(particles, species[s], totals[s], grid, out.particle_datasets.back());
+        }
+    }
     return out;
 }
 
@@ -315,17 +386,59 @@ void write_brick(hid_t dataset, const long long* d, const float* values) {
     checked(H5Dwrite(dataset, H5T_NATIVE_FLOAT, memory_space, file_space, H5P_DEFAULT, values), "write failed");
 }
 
+// Rank r's particles at [offset, offset + count) of a species' 1D dataset.
+void write_particles(hid_t dataset, long long offset, long long count, hid_t memory_type, const void* values) {
+    if (count == 0) return;
+    hsize_t start[1] = {hsize_t(offset)}, n[1] = {hsize_t(count)};
+    Id file_space(checked(H5Dget_space(dataset), "dataspace"), H5Sclose);
+    checked(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, n, nullptr), "hyperslab");
+    Id memory_space(checked(H5Screate_simple(1, n, nullptr), "dataspace"), H5Sclose);
+    checked(H5Dwrite(dataset, memory_type, memory_space, file_space, H5P_DEFAULT, values), "write failed");
+}
+
 // MPI counts are int: large bricks travel in pieces.
 constexpr long long kPiece = 1LL << 26;
 
-void send_floats(MPI_Comm comm, const float* values, long long n) {
-    for (long long at = 0; at < n; at += kPiece)
-        MPI_Send(values + at, int(std::min(kPiece, n - at)), MPI_FLOAT, 0, 0, comm);
+template <typename T>
+MPI_Datatype mpi_type() {
+    return std::is_same_v<T, float> ? MPI_FLOAT : MPI_INT32_T;
 }
 
-void receive_floats(MPI_Comm comm, int from, float* values, long long n) {
+template <typename T>
+void send_values(MPI_Comm comm, const T* values, long long n) {
     for (long long at = 0; at < n; at += kPiece)
-        MPI_Recv(values + at, int(std::min(kPiece, n - at)), MPI_FLOAT, from, 0, comm, MPI_STATUS_IGNORE);
+        MPI_Send(values + at, int(std::min(kPiece, n - at)), mpi_type<T>(), 0, 0, comm);
+}
+
+template <typename T>
+void receive_values(MPI_Comm comm, int from, T* values, long long n) {
+    for (long long at = 0; at < n; at += kPiece)
+        MPI_Recv(values + at, int(std::min(kPiece, n - at)), mpi_type<T>(), from, 0, comm, MPI_STATUS_IGNORE);
+}
+
+void send_floats(MPI_Comm comm, const float* values, long long n) { send_values(comm, values, n); }
+void receive_floats(MPI_Comm comm, int from, float* values, long long n) { receive_values(comm, from, values, n); }
+
+// This rank's particle data in the datasets' order: the in-cell position and the cell (plus the
+// window's offset) per axis, the momenta, the weighting.
+struct ParticleColumns {
+    std::vector<float> fraction[3];
+    std::vector<int32_t> cell[3];
+};
+
+ParticleColumns split_positions(const OpenPMDSpecies& sp, const OpenPMDGrid& grid) {
+    ParticleColumns out;
+    for (int a = 0; a < 3; ++a) {
+        out.fraction[a].resize(size_t(sp.count));
+        out.cell[a].resize(size_t(sp.count));
+        for (long long i = 0; i < sp.count; ++i) {
+            const float x = sp.position[a][i];
+            const float c = std::floor(x);
+            out.fraction[a][size_t(i)] = std::min(x - c, std::nextafter(1.0f, 0.0f));  // x - floor(x) is exact
+            out.cell[a][size_t(i)] = int32_t(c) + grid.window_offset[a];
+        }
+    }
+    return out;
 }
 
 // Rank 0's verdict to every rank: all throw the same line, or none does.
@@ -355,7 +468,8 @@ std::string expand(const std::string& pattern, uint64_t index) {
 }  // namespace
 
 std::string write_openpmd(MPI_Comm comm_in, const std::string& file_pattern, const OpenPMDIteration& iteration,
-                          const OpenPMDGrid& grid, const std::vector<OpenPMDMesh>& meshes) {
+                          const OpenPMDGrid& grid, const std::vector<OpenPMDMesh>& meshes,
+                          const std::vector<OpenPMDSpecies>& species) {
     quiet_hdf5();
     std::string path = expand(file_pattern, iteration.index);  // the same pattern on every rank
     size_t slash = file_pattern.rfind('/');
@@ -388,6 +502,23 @@ std::string write_openpmd(MPI_Comm comm_in, const std::string& file_pattern, con
         d[name_hash] = hash_name(r.name);
     }
     MPI_Gather(mine.data(), int(mine.size()), MPI_LONG_LONG, all.data(), int(mine.size()), MPI_LONG_LONG, 0, comm);
+    // Every rank's particle count per species: the datasets' sizes and each rank's offset.
+    const int species_count = int(species.size());
+    int species_extremes[2] = {species_count, -species_count};
+    MPI_Allreduce(MPI_IN_PLACE, species_extremes, 2, MPI_INT, MPI_MAX, comm);
+    if (species_extremes[0] != -species_extremes[1]) throw Error("openPMD: the ranks give different numbers of species");
+    std::vector<long long> counts(static_cast<size_t>(species_count)), all_counts(static_cast<size_t>(species_count) * size_t(ranks));
+    for (int s = 0; s < species_count; ++s) counts[size_t(s)] = species[size_t(s)].count;
+    MPI_Allgather(counts.data(), species_count, MPI_LONG_LONG, all_counts.data(), species_count, MPI_LONG_LONG, comm);
+    int missing = 0;  // a rank with particles but no arrays
+    for (const OpenPMDSpecies& sp : species)
+        for (int a = 0; a < 3; ++a)
+            if (sp.count > 0 && (!sp.position[a] || !sp.momentum[a] || !sp.weighting)) missing = 1;
+    MPI_Allreduce(MPI_IN_PLACE, &missing, 1, MPI_INT, MPI_MAX, comm);
+    if (missing) throw Error("openPMD: a rank gives particles without their data");
+    std::vector<long long> totals(size_t(species_count), 0);
+    for (int r = 0; r < ranks; ++r)
+        for (int s = 0; s < species_count; ++s) totals[size_t(s)] += all_counts[size_t(r) * species_count + s];
 
     // 2. Rank 0 checks them and writes the metadata.
     std::string error;
@@ -395,8 +526,11 @@ std::string write_openpmd(MPI_Comm comm_in, const std::string& file_pattern, con
     if (rank == 0) {
         error = check_description(iteration, grid, meshes);
         if (error.empty()) error = check_bricks(meshes, grid, all, ranks);
+        for (const OpenPMDSpecies& sp : species)
+            if (error.empty() && (sp.name.empty() || sp.name.find_first_of("/\\") != std::string::npos || sp.name == "." || sp.name == ".."))
+                error = "openPMD species '" + sp.name + "': name must be a non-empty word without '/'";
         if (error.empty()) try {
-                file = create_file(temporary, format, iteration, grid, meshes);
+                file = create_file(temporary, format, iteration, grid, meshes, species, totals);
             } catch (const Error& e) {
                 error = path + ": " + e.what();
             }
@@ -434,9 +568,51 @@ std::string write_openpmd(MPI_Comm comm_in, const std::string& file_pattern, con
             }
         }
 
+    // 3b. The particles, species by species, dataset by dataset, ranks in order.
+    for (int s = 0; s < species_count; ++s) {
+        const OpenPMDSpecies& sp = species[size_t(s)];
+        ParticleColumns columns = split_positions(sp, grid);
+        for (int d = 0; d < kParticleDatasets; ++d) {
+            const bool cells = d >= 3 && d < 6;
+            const float* floats = d < 3 ? columns.fraction[d].data() : d >= 6 && d < 9 ? sp.momentum[d - 6] : sp.weighting;
+            const int32_t* ints = cells ? columns.cell[d - 3].data() : nullptr;
+            if (rank != 0) {
+                if (cells) send_values(comm, ints, sp.count);
+                else send_values(comm, floats, sp.count);
+                continue;
+            }
+            long long offset = 0;
+            std::vector<float> float_buffer;
+            std::vector<int32_t> int_buffer;
+            for (int r = 0; r < ranks; ++r) {
+                const long long n = all_counts[size_t(r) * species_count + s];
+                const void* values = cells ? static_cast<const void*>(ints) : static_cast<const void*>(floats);
+                if (r != 0 && n > 0) {
+                    if (cells) {
+                        int_buffer.resize(size_t(n));
+                        receive_values(comm, r, int_buffer.data(), n);
+                        values = int_buffer.data();
+                    } else {
+                        float_buffer.resize(size_t(n));
+                        receive_values(comm, r, float_buffer.data(), n);
+                        values = float_buffer.data();
+                    }
+                }
+                if (error.empty() && n > 0) try {
+                        write_particles(file.particle_datasets[size_t(s)][size_t(d)], offset, n,
+                                        cells ? H5T_NATIVE_INT32 : H5T_NATIVE_FLOAT, values);
+                    } catch (const Error& e) {
+                        error = path + ": species " + sp.name + ": " + e.what();
+                    }
+                offset += n;
+            }
+        }
+    }
+
     // 4. Closed, then renamed into place.
     if (rank == 0) {
         file.datasets.clear();
+        file.particle_datasets.clear();
         if (!file.file.reset() && error.empty()) error = path + ": cannot close (" + hdf5_reason() + ")";
         if (error.empty() && std::rename(temporary.c_str(), path.c_str()) != 0)
             error = path + ": cannot rename from " + temporary + " (" + std::strerror(errno) + ")";

@@ -52,6 +52,23 @@ struct OpenPMDMesh {
     const float* data[3] = {nullptr, nullptr, nullptr};
 };
 
+// One particle species and this rank's particles: host arrays of `count` each (the writer reads
+// them, never keeps them); the ranks' particles are written one after the other.
+struct OpenPMDSpecies {
+    std::string name;                     // "electrons", ...
+    double charge = 0, mass = 0;          // C and kg of one real particle (constant records)
+    double particle_shape = 2;            // ED-PIC particleShape: 1 CIC, 2 TSC
+    std::string particle_push = "Boris";  // ED-PIC particlePush: Boris, Vay, other
+    double momentum_time_offset = 0;      // s: leap-frog momenta lag the positions by dt/2
+    long long count = 0;
+    // Positions in cells of the window (x = 3.25: a quarter into cell 3), written as
+    // positionOffset (the cell plus the grid's window offset, int32) and position (the offset
+    // inside it, in [0, 1)), both with unitSI = the cell size: exact wherever the particle is.
+    const float* position[3] = {nullptr, nullptr, nullptr};
+    const float* momentum[3] = {nullptr, nullptr, nullptr};  // u = γβ: unitSI = m c (kg m/s)
+    const float* weighting = nullptr;                        // real particles per macro-particle
+};
+
 // Collective over `comm`: writes one iteration to `file_pattern` with "%T" replaced by the
 // iteration's index (e.g. "out/simData_%T.h5") and returns that path on every rank. The record
 // list's names and components must agree on every rank; its units and positions are taken from
@@ -65,8 +82,13 @@ struct OpenPMDMesh {
 //
 // Throws iris::Error on every rank, with the same line, when the records disagree, the bricks
 // do not tile the grid, or the file cannot be written.
+// Particles (`species`, the same names in the same order on every rank) go to
+// /data/%T/particles/<name>/ with the records ED-PIC requires (position, positionOffset, momentum,
+// weighting, charge and mass, each with unitSI, unitDimension, timeOffset, macroWeighted,
+// weightingPower) and the species' method attributes.
 std::string write_openpmd(MPI_Comm comm, const std::string& file_pattern, const OpenPMDIteration& iteration,
-                          const OpenPMDGrid& grid, const std::vector<OpenPMDMesh>& meshes);
+                          const OpenPMDGrid& grid, const std::vector<OpenPMDMesh>& meshes,
+                          const std::vector<OpenPMDSpecies>& species = {});
 
 // One mesh record as read back: every attribute the standard and ED-PIC require, stored-order
 // arrays as they are in the file (slowest axis first), and the values x fastest.

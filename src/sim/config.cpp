@@ -228,6 +228,9 @@ SimConfig parse_command_line(const std::vector<std::string>& args, OptionRegistr
         else if (flag == "--openPMD.period") {
             c.openpmd_period = integer();
             if (c.openpmd_period < 0) throw Error("--openPMD.period: must not be negative");
+        } else if (flag == "--openPMD.particleStride") {
+            c.openpmd_particle_stride = integer();
+            if (c.openpmd_particle_stride < 0) throw Error("--openPMD.particleStride: must not be negative (0: no particles)");
         } else if (flag == "--progress") c.progress_seconds = number();
         else if (flag == "--step-times") c.step_times_file = value();
         else if (flag == "--quiet") c.quiet = true;
@@ -412,6 +415,8 @@ A 3D electromagnetic particle-in-cell simulation (Yee FDTD, Boris, Esirkepov), S
   --plasma.start M --plasma.ramp M   lwfa: vacuum then a linear ramp up to --density
   --backend cpu|cuda     --diag FILE.csv --diag.period N   energies and the Gauss-law residual
   --openPMD.period N --openPMD.file NAME    --progress SECONDS (stderr)   --quiet   --output DIR
+  --openPMD.particleStride N   every N-th particle into the openPMD output, its weighting times N
+                         (default 1: all; 0: none)
   --step-times FILE.csv  rank 0 writes step,sim_ms,plugins_ms,particles_ms,fields_ms for every step (scripts/bench-all.sh)
 )";
     if (!plugin_options.options().empty()) {

@@ -72,6 +72,7 @@ struct SimConfig {
     long long diag_period = 10;
     std::string openpmd_file;
     long long openpmd_period = 0;
+    long long openpmd_particle_stride = 1;  // every N-th particle into the openPMD output (0: none)
     double progress_seconds = 5.0;
     std::string step_times_file;  // rank 0 writes step,sim_ms,plugins_ms per step (benchmarks)
     bool quiet = false;

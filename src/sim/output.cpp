@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "io/openpmd.h"
+#include "sim/units.h"
 
 namespace iris::sim {
 
@@ -44,7 +45,7 @@ MeshRecord copy_record(const Simulation& sim, const std::string& name, const Fie
 
 }  // namespace
 
-MeshBrick collect_mesh_brick(Simulation& sim) {
+MeshBrick collect_mesh_brick(Simulation& sim, long long particle_stride) {
     MeshBrick b;
     SimulationInfo info = sim.info();
     b.step = sim.step_index();
@@ -59,13 +60,37 @@ MeshBrick collect_mesh_brick(Simulation& sim) {
         b.periodic[size_t(a)] = sim.config().periodic[a];
     }
     b.smoothing_passes = sim.config().smoothing;
+    b.particle_shape = sim.config().shape;
+    b.pusher = sim.config().pusher == Pusher::boris ? "Boris" : sim.config().pusher == Pusher::vay ? "Vay" : "other";
     b.records.push_back(copy_record(sim, "E", sim.field("E"), kElectricField));
     b.records.push_back(copy_record(sim, "B", sim.field("B"), kMagneticField));
     b.records.push_back(copy_record(sim, "J", sim.field("J"), kCurrentDensity));
+    b.records.back().time_offset = -0.5 * info.dt;  // J^{n+½} of the step that led here
+    b.records.push_back(copy_record(sim, "rho", sim.node_charge_density(), kChargeDensity));
     for (auto& s : sim.species()) {
         std::string name = s->name() + "_charge_density";
         b.records.push_back(copy_record(sim, name, sim.field(name), kChargeDensity));
     }
+    if (particle_stride > 0)
+        for (auto& s : sim.species()) {
+            ParticleRecord p;
+            p.name = s->name();
+            p.charge = s->charge() * kElementaryCharge;
+            p.mass = s->mass() * kElectronMass;
+            const size_t n = size_t(s->count());
+            std::vector<float> host(n);
+            auto sampled = [&](int component, std::vector<float>& out, float scale) {
+                detail::copy(Backend::cpu, host.data(), info.backend, s->component(component), n * sizeof(float));
+                out.reserve(n / size_t(particle_stride) + 1);
+                for (size_t i = 0; i < n; i += size_t(particle_stride)) out.push_back(host[i] * scale);
+            };
+            for (int c = 0; c < 3; ++c) {
+                sampled(c, p.position[c], 1.0f);
+                sampled(3 + c, p.momentum[c], 1.0f);
+            }
+            sampled(6, p.weighting, float(particle_stride));  // the sample stands for all it skips
+            b.species.push_back(std::move(p));
+        }
     return b;
 }
 
@@ -114,9 +139,27 @@ std::string write_mesh_brick(MPI_Comm comm, const std::string& pattern, const Me
             m.position[c] = {r.position[c][0], r.position[c][1], r.position[c][2]};
             m.data[c] = r.data[c].data();
         }
+        m.time_offset = r.time_offset;
         meshes.push_back(m);
     }
-    return write_openpmd(comm, pattern, iteration, grid, meshes);
+    std::vector<OpenPMDSpecies> species;
+    for (const ParticleRecord& p : brick.species) {
+        OpenPMDSpecies sp;
+        sp.name = p.name;
+        sp.charge = p.charge;
+        sp.mass = p.mass;
+        sp.particle_shape = brick.particle_shape;
+        sp.particle_push = brick.pusher;
+        sp.momentum_time_offset = -0.5 * brick.dt;  // u^{n+½}, which moved the particles to x^{n+1}
+        sp.count = (long long)p.weighting.size();
+        for (int c = 0; c < 3; ++c) {
+            sp.position[c] = p.position[c].data();
+            sp.momentum[c] = p.momentum[c].data();
+        }
+        sp.weighting = p.weighting.data();
+        species.push_back(sp);
+    }
+    return write_openpmd(comm, pattern, iteration, grid, meshes, species);
 }
 
 }  // namespace iris::sim

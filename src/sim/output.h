@@ -22,6 +22,14 @@ struct MeshRecord {
     std::vector<std::array<float, 3>> position;  // per component, in cells, axis order x y z
     double unit_si = 1;
     std::array<double, 7> unit_dimension{};  // powers of L, M, T, I, θ, N, J
+    double time_offset = 0;                  // s after the step's time (J is of the half step before)
+};
+
+// One species' particles of this rank on the host (every `stride`-th, its weighting times stride).
+struct ParticleRecord {
+    std::string name;
+    double charge = 0, mass = 0;  // SI, of one real particle
+    std::vector<float> position[3], momentum[3], weighting;
 };
 
 struct MeshBrick {
@@ -34,11 +42,16 @@ struct MeshBrick {
     std::array<std::string, 3> axis_labels{"x", "y", "z"};  // data are x fastest
     std::array<bool, 3> periodic{true, true, true};
     long long smoothing_passes = 0;        // binomial passes over J
+    int particle_shape = 2;                // 1 CIC, 2 TSC
+    std::string pusher = "Boris";          // ED-PIC particlePush
     std::vector<MeshRecord> records;
+    std::vector<ParticleRecord> species;
 };
 
-// The records of the current step: E, B, J and each species' charge density. Collective.
-MeshBrick collect_mesh_brick(Simulation& sim);
+// The records of the current step: E, B, J, rho (all species, on the nodes, where div E = ρ/ε0
+// holds; filtered as J when --smoothing) and each species' charge density, and every
+// `particle_stride`-th particle of each species (0: none). Collective.
+MeshBrick collect_mesh_brick(Simulation& sim, long long particle_stride = 1);
 
 // The files of a run: NAME inside `dir`, with "_%T.h5" appended unless NAME holds %T (the step).
 std::string openpmd_file_pattern(const std::string& dir, const std::string& name);

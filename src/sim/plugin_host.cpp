@@ -166,7 +166,7 @@ int run_simulation(const std::vector<std::string>& args, const std::vector<Plugi
                 // A failed write (a full disk, a removed folder) loses that step's file, not the run:
                 // every rank throws alike (collective), rank 0 says so and the steps go on.
                 try {
-                    write_mesh_brick(sim.domain().comm(), openpmd_pattern, collect_mesh_brick(sim));
+                    write_mesh_brick(sim.domain().comm(), openpmd_pattern, collect_mesh_brick(sim, config.openpmd_particle_stride));
                 } catch (const Error& e) {
                     if (rank == 0) std::fprintf(stderr, "iris-sim: step %llu: no openPMD output: %s\n", (unsigned long long)step, e.what());
                 }

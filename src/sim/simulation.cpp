@@ -215,16 +215,26 @@ const Buffer<float>& Simulation::charge_density() {
     return rho_;
 }
 
-double Simulation::gauss_residual() {
-    const Buffer<float>& rho = charge_density();
+FieldRef Simulation::node_charge_density() {
+    charge_density();
     const Layout l = fields_->layout;
+    float* r = rho_.data();
     // With --smoothing the field sees the filtered current S J; the filter commutes with the
     // discrete divergence, so div E follows S ρ: the same passes over ρ (its guards refreshed).
     for (long long pass = 0; pass < config_.smoothing; ++pass) {
-        float* r = rho_.data();
         domain_->fill_guards(&r, 1, 1);
         smooth_binomial(config_.backend, l, r, 1, scratch_.data());
     }
+    domain_->fill_guards(&r, 1, 1);
+    FieldRef f = scalar_ref(rho_, units_.charge_density, "C/m^3");
+    for (auto& s : f.stagger) s = {0.0f, 0.0f, 0.0f};
+    return f;
+}
+
+double Simulation::gauss_residual() {
+    node_charge_density();
+    const Buffer<float>& rho = rho_;
+    const Layout l = fields_->layout;
     VectorField e = fields_->view(fields_->e);
     const float* r = rho.data();
     const float ix = solver_.inv_d[0], iy = solver_.inv_d[1], iz = solver_.inv_d[2];

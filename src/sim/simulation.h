@@ -77,6 +77,9 @@ public:
 
     // Node charge density of all species with guards summed (internal units) into scratch.
     const Buffer<float>& charge_density();
+    // The same as a scalar record on the nodes, filtered as J is with --smoothing (so that div E
+    // = ρ/ε0 holds for it: gauss_residual), guards filled; valid until the next call. Collective.
+    FieldRef node_charge_density();
 
 private:
     void load_plasma(Box3 cells);

@@ -68,17 +68,62 @@ double langmuir_frequency(SimConfig c, int periods, double* expected_warm, doubl
     return frequency_from_crossings(series, dt) / wp;
 }
 
+// The Langmuir wave's real frequency (in ωp) for the distribution the load draws: each component of
+// u = γβ Gaussian with variance θ = kT/mc², velocities v = u/γ. Longitudinal response of that plasma
+// (c = ωp = 1): ε(ω) = 1 − ∫ f(u) (1 + u_y² + u_z²)/γ³ / (ω − k u_x/γ)² d³u (a cold beam gives
+// 1 − 1/(γ³(ω − kv)²)); its root is the wave. The few particles near the phase velocity (u_x beyond
+// 0.9 of the resonance, 4σ here) are left out: they carry the Landau damping, not the frequency.
+double kinetic_langmuir_root(double k, double theta) {
+    const double sigma = std::sqrt(theta);
+    auto epsilon = [&](double omega) {
+        const double v_phase = omega / k;
+        const double u_resonance = v_phase < 1 ? v_phase / std::sqrt(1 - v_phase * v_phase) : INFINITY;
+        const double ux_max = std::min(0.9 * u_resonance, 12 * sigma), up_max = 12 * sigma;
+        const int nx = 1200, np = 400;
+        const double hx = 2 * ux_max / nx, hp = up_max / np;
+        double integral = 0, mass = 0;
+        for (int i = 0; i < nx; ++i) {
+            const double ux = -ux_max + (i + 0.5) * hx;
+            for (int j = 0; j < np; ++j) {
+                const double up = (j + 0.5) * hp;
+                const double w = std::exp(-(ux * ux + up * up) / (2 * theta)) * 2 * kPi * up * hx * hp;
+                const double gamma = std::sqrt(1 + ux * ux + up * up);
+                const double d = omega - k * ux / gamma;
+                integral += w * (1 + up * up) / (gamma * gamma * gamma) / (d * d);
+                mass += w;
+            }
+        }
+        return 1 - integral / mass;
+    };
+    double lo = 0.5, hi = 2.0;  // ε < 0 below the root, > 0 above
+    for (int n = 0; n < 60; ++n) {
+        const double mid = 0.5 * (lo + hi);
+        (epsilon(mid) < 0 ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+TEST(Langmuir, KineticRootOfTheLoadedDistribution) {
+    // The root above against what it must be: the cold limit, and for kλ_D and θ small the
+    // expansion ω² = 1 − (5/2)θ + 3k²θ (the relativistic mass <(1 + u⊥²)/γ³> = 1 − 5θ/2, then
+    // Bohm–Gross).
+    EXPECT_NEAR(kinetic_langmuir_root(0.5, 1e-10), 1.0, 1e-6);
+    const double k = 0.5, theta = 1e-4;  // kλ_D = 0.005
+    EXPECT_NEAR(kinetic_langmuir_root(k, theta), std::sqrt(1 - 2.5 * theta + 3 * k * k * theta), 2e-6);
+}
+
 TEST(Langmuir, ColdPlasmaOscillatesAtThePlasmaFrequency) {
     SimConfig c = scenario_config("langmuir", {64, 4, 4});
     c.ppc = large() ? 64 : 16;
     double warm = 0;
     double ratio = langmuir_frequency(c, 5, &warm);
     std::printf("cold Langmuir: omega / omega_p = %.5f\n", ratio);
-    EXPECT_NEAR(ratio, 1.0, 0.02);
+    EXPECT_NEAR(ratio, 1.0, 0.002);  // measured 2e-4 (CPU) and 7e-4 (H100, 64 ppc)
 }
 
-TEST(Langmuir, WarmPlasmaFollowsBohmGross) {
-    // k λ_D = 0.3: the thermal correction raises ω by 13 %, well above the tolerance.
+TEST(Langmuir, WarmPlasmaFollowsTheKineticRoot) {
+    // k λ_D = 0.3 (11.9 keV): the thermal correction raises ω by 10 %, the reference is the kinetic
+    // root of the loaded distribution (relativistic: 2 % below Bohm–Gross's fluid estimate).
     SimConfig c = scenario_config("langmuir", {64, 4, 4});
     c.ppc = large() ? 256 : 64;
     c.amplitude = 0.05;
@@ -91,11 +136,14 @@ TEST(Langmuir, WarmPlasmaFollowsBohmGross) {
     SimConfig probe = c;
     finish_config(probe, 1);
     Simulation sim(probe, MPI_COMM_SELF);
-    double expected = warm / internal_plasma_frequency(sim);
-    std::printf("warm Langmuir (%.2f keV): omega / omega_p = %.5f, Bohm-Gross %.5f\n", c.temperature, ratio, expected);
-    EXPECT_GT(expected, 1.1);
-    EXPECT_NEAR(ratio / expected, 1.0, 0.05);
-    EXPECT_NEAR((ratio - 1) / (expected - 1), 1.0, 0.25);  // the correction itself
+    const double bohm_gross = warm / internal_plasma_frequency(sim);
+    const double expected = kinetic_langmuir_root(k / skin, c.temperature / kElectronRestEnergyKeV);
+    std::printf("warm Langmuir (%.2f keV): omega / omega_p = %.5f, kinetic root %.5f (Bohm-Gross %.5f)\n", c.temperature,
+                ratio, expected, bohm_gross);
+    EXPECT_GT(expected, 1.09);
+    // Measured 7e-4 from the root (CPU); the issue asks 1 %.
+    EXPECT_NEAR(ratio / expected, 1.0, 0.005);
+    EXPECT_NEAR((ratio - 1) / (expected - 1), 1.0, 0.05);  // the correction itself
 }
 
 TEST(UpperHybrid, MagnetisedPlasmaFollowsTheExtraordinaryMode) {
@@ -110,7 +158,7 @@ TEST(UpperHybrid, MagnetisedPlasmaFollowsTheExtraordinaryMode) {
     const double b = 3 + K * K;
     const double expected = std::sqrt(0.5 * (b - std::sqrt(b * b - 4 * (1 + 2 * K * K))));
     std::printf("X mode (omega_c = omega_p, kc/omega_p = %.3f): omega / omega_p = %.5f, theory %.5f\n", K, ratio, expected);
-    EXPECT_NEAR(ratio / expected, 1.0, 0.02);
+    EXPECT_NEAR(ratio / expected, 1.0, 0.005);  // measured 1.7e-3
     EXPECT_GT(std::fabs(ratio - 1.0), 0.2);  // far from the unmagnetised frequency
 }
 
@@ -165,7 +213,7 @@ TEST(VacuumLight, PulseMovesAtTheYeeGroupVelocity) {
     const double vg = std::cos(k / 2) / std::cos(omega * dt / 2);
     const double measured = test::slope(t, x);
     std::printf("vacuum pulse: group velocity %.5f c, Yee %.5f c\n", measured, vg);
-    EXPECT_NEAR(measured / vg, 1.0, 0.01);
+    EXPECT_NEAR(measured / vg, 1.0, 1e-4);  // measured below 1e-5
     EXPECT_GT(std::fabs(measured - 1.0), 0.02);  // the test tells Yee from the exact light speed
 }
 
@@ -195,7 +243,7 @@ TEST(Laser, PlaneWavePeakFieldIsA0) {
     const double expected = c.laser.a0 * kElectronMass * kSpeedOfLight * omega / kElementaryCharge;
     const double measured = peak * sim.units().efield;
     std::printf("laser: peak E_x %.4g V/m, a0 m_e c omega / e = %.4g V/m\n", measured, expected);
-    EXPECT_NEAR(measured / expected, 1.0, 0.02);
+    EXPECT_NEAR(measured / expected, 1.0, 0.003);  // measured 4e-4 (with the 32-cell absorber of then)
 }
 
 // Field energy in B over time, for growth-rate fits; times in 1/ω_p.
@@ -270,7 +318,7 @@ TEST(Thermal, TotalEnergyIsConservedOver1000Steps) {
         if (n % 100 == 0) worst = std::max(worst, std::fabs(sim.energies().total() / start - 1));
     }
     std::printf("thermal plasma: largest relative change of the total energy over 1000 steps %.3g\n", worst);
-    EXPECT_LT(worst, 0.01);
+    EXPECT_LT(worst, 3e-4);  // measured 7.8e-5 (CPU) and 4.4e-5 (H100)
 }
 
 }  // namespace

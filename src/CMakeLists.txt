@@ -37,9 +37,9 @@ add_library(iris_insitu STATIC insitu/encoder.cpp insitu/steering.cpp insitu/vis
 target_link_libraries(iris_insitu PUBLIC iris_composite iris_net)
 
 # The PIC simulation (issue 4): knows nothing of rendering; depends on exec and MPI only.
-add_library(iris_sim STATIC sim/config.cpp sim/domain.cpp sim/fields.cpp sim/species.cpp sim/laser.cpp
+add_library(iris_sim STATIC sim/config.cpp sim/domain.cpp sim/fields.cpp sim/pml.cpp sim/species.cpp sim/laser.cpp
   sim/simulation.cpp sim/diagnostics.cpp sim/output.cpp sim/plugin_host.cpp)
-iris_kernel_sources(sim/domain.cpp sim/fields.cpp sim/species.cpp sim/laser.cpp sim/simulation.cpp)
+iris_kernel_sources(sim/domain.cpp sim/fields.cpp sim/pml.cpp sim/species.cpp sim/laser.cpp sim/simulation.cpp)
 target_link_libraries(iris_sim PUBLIC iris_exec iris_io MPI::MPI_CXX)
 
 # The visualization server: Boost.Asio/Beast (header-only), no MPI, no CUDA.

@@ -57,6 +57,10 @@ foreach(group "unit|Shapes.*:Pushers.*:CommandLine.*:PluginHost.*" "langmuir|Lan
   add_test(NAME sim_${name} COMMAND iris_sim_tests --gtest_filter=${filter})
   set_tests_properties(sim_${name} PROPERTIES LABELS "cpu;sim" ENVIRONMENT "IRIS_TEST_BACKEND=cpu;OMP_NUM_THREADS=2;${iris_mpi_env}")
 endforeach()
+# The absorbers' reflection: a tiny box whose kernels run on the calling thread (one thread: an
+# OpenMP region per kernel would cost more than the work on CI's loaded cores).
+add_test(NAME sim_absorber COMMAND iris_sim_tests --gtest_filter=Absorber.*)
+set_tests_properties(sim_absorber PROPERTIES LABELS "cpu;sim" ENVIRONMENT "IRIS_TEST_BACKEND=cpu;OMP_NUM_THREADS=1;${iris_mpi_env}")
 add_test(NAME sim_mpi_8 COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 8 $<TARGET_FILE:iris_sim_tests>
          --gtest_filter=Ranks.*:GaussLaw.*:Decomposition.*:MovingWindow.*)
 set_tests_properties(sim_mpi_8 PROPERTIES LABELS "cpu;mpi;sim" ENVIRONMENT "IRIS_TEST_BACKEND=cpu;OMP_NUM_THREADS=1;${iris_mpi_env}")

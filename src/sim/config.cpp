@@ -195,6 +195,11 @@ SimConfig parse_command_line(const std::vector<std::string>& args, OptionRegistr
         else if (flag == "--absorber.cells") {
             c.absorber_cells = integer();
             if (c.absorber_cells < 0) throw Error("--absorber.cells: must not be negative");
+        } else if (flag == "--absorber") {
+            std::string s = value();
+            if (s == "pml") c.absorber = AbsorberKind::pml;
+            else if (s == "damping") c.absorber = AbsorberKind::damping;
+            else throw Error("--absorber: '" + s + "' (expected pml or damping)");
         } else if (flag == "--absorber.strength") {
             c.absorber_strength = number();
             if (!(c.absorber_strength >= 0)) throw Error("--absorber.strength: must not be negative");
@@ -405,8 +410,9 @@ A 3D electromagnetic particle-in-cell simulation (Yee FDTD, Boris, Esirkepov), S
   --shape cic|tsc        --pusher boris|vay|hc    --smoothing N  binomial passes over J
   --seed N               random seed (particles are the same for any decomposition)
   --placement random|lattice   particles in a cell at random or on a regular lattice (quiet start)
-  --absorber.cells N     --absorber.strength S   exponential damping on open boundaries (docs/SIMULATION.md);
-                         default: min(16, cells/8), at least 4, per open axis
+  --absorber pml|damping the open boundaries' absorber: a convolutional PML (default) or exponential
+                         damping (--absorber.strength S); --absorber.cells N layers, default
+                         min(16, cells/8), at least 4, per open axis (docs/SIMULATION.md)
   --laser 0|1 --a0 A --wavelength M --duration S --waist M --focus Y --polarization x|z|circular
   --laser.plane J        Gaussian pulse from a source sheet at lab-frame y cell J (default: past the
                          y-min absorber) along +y (lwfa turns it on)

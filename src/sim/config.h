@@ -32,6 +32,10 @@ struct LaserConfig {
 // NUniformPerCell): a cold plasma then starts without any density noise.
 enum class Placement { random, lattice };
 
+// What absorbs the fields at the open boundaries: a convolutional perfectly matched layer (pml.h,
+// the default) or PIConGPU's exponential damping (fields.h).
+enum class AbsorberKind { pml, damping };
+
 struct SimConfig {
     std::string scenario = "thermal";
     Int3 decomposition{1, 1, 1};
@@ -59,10 +63,11 @@ struct SimConfig {
     long long smoothing = 0;   // binomial passes over J per step
     long long seed = 1;
     Placement placement = Placement::random;
-    // Field absorber on every open boundary (exponential damping, fields.h). -1: sized to the grid,
+    AbsorberKind absorber = AbsorberKind::pml;
+    // Field absorber's layers on every open boundary. -1: sized to the grid,
     // min(16, cells/8) but at least 4 per open axis; finish_config resolves it into absorber_layers.
     long long absorber_cells = -1;
-    double absorber_strength = 1.0e-3;  // S: see Absorber (fields.h)
+    double absorber_strength = 1.0e-3;  // S of the damping: see Absorber (fields.h)
     Int3 absorber_layers{0, 0, 0};      // resolved per axis by finish_config (0 on periodic axes)
     double plasma_start = 4e-6;  // lwfa: vacuum before the plasma (m, from y-min) ...
     double plasma_ramp = 4e-6;   // ... and the linear up-ramp

@@ -60,6 +60,12 @@ Simulation::Simulation(const SimConfig& config, MPI_Comm comm) : config_(config)
         const int n = c.absorber_layers[a];
         if (n > 0) absorber_.strength[a] = float(c.absorber_strength * std::pow(32.0 / n, 3) * kSpeedOfLight * c.dt / c.cell[a]);
     }
+    if (c.absorber == AbsorberKind::pml) {
+        pml_ = std::make_unique<Pml>(c.backend, l, c.cells, c.absorber_layers, absorber_.open_low, absorber_.open_high,
+                                     solver_.inv_d, solver_.dt);
+        if (!pml_->active()) pml_.reset();
+        absorber_.cells = {0, 0, 0};  // no damping beside it
+    }
     laser_ = make_laser(c, units_);
     window_start_ = window_start_time(c) / units_.time;
 
@@ -151,10 +157,13 @@ void Simulation::step() {
     float* b = f.b.data();
     float* eb[2] = {e, b};
     advance_b(f, solver_, 0.5f * solver_.dt);
+    if (pml_) pml_->correct_b(f, 0.5f * solver_.dt);
     d.fill_guards(&b, 1);
     advance_e(f, solver_);
+    if (pml_) pml_->correct_e(f, solver_.dt);
     d.fill_guards(&e, 1);
     advance_b(f, solver_, 0.5f * solver_.dt);
+    if (pml_) pml_->correct_b(f, 0.5f * solver_.dt);
     apply_absorber(f, absorber_);
     d.fill_guards(eb, 2);
     if (watch) {
@@ -180,6 +189,7 @@ void Simulation::shift_window() {
     // Every stored cell takes the value one cell above (the top guard holds the neighbour's first
     // row, or zero past the window's front), then the guards are refilled.
     for (Buffer<float>* buffer : {&f.e, &f.b}) shift_down_y(f.backend(), l, buffer->data(), scratch_.data());
+    if (pml_) pml_->shift_y();
     float* eb[2] = {f.e.data(), f.b.data()};
     d.fill_guards(eb, 2);
     ++window_offset_y_;

@@ -15,6 +15,7 @@
 #include "sim/fields.h"
 #include "sim/laser.h"
 #include "sim/plugin.h"
+#include "sim/pml.h"
 #include "sim/species.h"
 #include "sim/units.h"
 
@@ -95,7 +96,8 @@ private:
     std::vector<std::unique_ptr<Species>> species_;
     std::vector<PlasmaLoad> loads_;
     LaserSource laser_;
-    Absorber absorber_;
+    Absorber absorber_;                 // --absorber damping
+    std::unique_ptr<Pml> pml_;          // --absorber pml (where this rank touches a layer)
     SolverStep solver_;
     PushParams push_;
     float charge_density_ = 0;  // normalised density of one real particle per cell

@@ -246,6 +246,61 @@ TEST(Laser, PlaneWavePeakFieldIsA0) {
     EXPECT_NEAR(measured / expected, 1.0, 0.003);  // measured 4e-4 (with the 32-cell absorber of then)
 }
 
+// The largest |E_z| that comes back from the open y boundaries: a packet of E_z (λ = 12 cells,
+// σ = 12 cells, uniform across x and z, B = 0) in the middle of a 3 x 192 x 3 box open along y splits
+// into two halves of amplitude ½ running to either layer; once both are inside, whatever the
+// interior holds is what the layers sent back. Returns it over the incident ½. (The box is small
+// enough for the kernels to run on the calling thread: an OpenMP region per kernel would cost more
+// than the work on a loaded machine.)
+double reflected_amplitude(AbsorberKind kind, int layers_wanted = -1) {
+    SimConfig c = scenario_config("thermal", {3, 192, 3});
+    c.ppc = 0;
+    c.absorber_cells = layers_wanted;
+    c.periodic[1] = false;
+    c.absorber = kind;
+    finish_config(c, 1);
+    Simulation sim(c, MPI_COMM_SELF);
+    Fields& f = sim.fields();
+    const Layout& l = f.layout;
+    const double k = 2 * kPi / 12.0, sigma = 12.0, y0 = 96.0;
+    std::vector<float> e(f.e.size(), 0.0f);
+    for (int kk = 0; kk < l.extent.z; ++kk)
+        for (int j = 0; j < l.extent.y; ++j)
+            for (int i = 0; i < l.extent.x; ++i) {
+                const double y = j - l.guard;  // E_z at (i, j, k+½)
+                e[size_t(2 * l.volume() + l.index(i, j, kk))] = float(std::exp(-0.5 * std::pow((y - y0) / sigma, 2)) * std::cos(k * y));
+            }
+    f.e.upload(e.data(), e.size());
+    const double cells_per_step = c.dt * kSpeedOfLight / c.cell[1];
+    const int layers = c.absorber_layers.y;
+    // Both halves inside their layers: 6σ past the inner faces (their tails there are 1.5e-8).
+    const int entered = int((y0 - layers + 6 * sigma) / cells_per_step);
+    double worst = 0;
+    for (int n = 0; n < entered + 150; ++n) {
+        sim.step();
+        if (n < entered) continue;
+        std::vector<float> ez = test::owned_component(sim, f.e, 2);
+        for (int64_t m = 0; m < l.owned_volume(); ++m) {
+            const int j = int((m / l.cells.x) % l.cells.y);
+            if (j >= layers + 4 && j < l.cells.y - layers - 4) worst = std::max(worst, double(std::fabs(ez[size_t(m)])));
+        }
+    }
+    return worst / 0.5;
+}
+
+TEST(Absorber, PmlReflectsBelow1e4AtNormalIncidence) {
+    // The default absorber against the exponential damping it replaced (kept as --absorber damping):
+    // 32 layers reach the 1e-4 of PIConGPU's test; the 16 the grid gets by default here send back
+    // 5e-4, 20 times less than damping of the same thickness.
+    const double thick = reflected_amplitude(AbsorberKind::pml, 32);
+    const double pml = reflected_amplitude(AbsorberKind::pml), damping = reflected_amplitude(AbsorberKind::damping);
+    std::printf("absorbers at normal incidence (lambda = 12 cells): reflected amplitude PML %.3g (32 layers), %.3g (16), "
+                "damping %.3g (16)\n", thick, pml, damping);
+    EXPECT_LT(thick, 1e-4);  // measured 1.3e-5
+    EXPECT_LT(pml, 1.5e-3);  // measured 5.4e-4
+    EXPECT_LT(pml, 0.1 * damping);
+}
+
 // Field energy in B over time, for growth-rate fits; times in 1/ω_p.
 struct Series {
     std::vector<double> t, magnetic, electric;

@@ -320,27 +320,76 @@ Series run_series(Simulation& sim, int steps) {
     return s;
 }
 
-TEST(Weibel, MagneticEnergyGrowsAtTheFilamentationRate) {
-    // Cold-fluid filamentation of two symmetric beams ±β0 (total density n):
-    // Γ⁴ + Γ²(k²c² + ω_p²/γ0³) = ω_p² β0² k²c² / γ0, tending to β0 ω_p / √γ0 at large k, so the
-    // magnetic energy grows at 2 β0 ω_p / √γ0. The beams must stay cold: at 0.1 c/ω_p cells the
-    // finite-grid instability heats them to k·v_th ≈ Γ/3 and the measured rate falls to 0.7 of
-    // theory; at 0.05 c/ω_p with one binomial pass it is 0.87 (the resolved k reach Γ = 0.95 max).
+// |Σ_x B_z(x + ½) e^{-i k_m (x + ½)}| over the grid for modes m = 1 .. modes: the filaments' modes
+// along x (B_z of the currents J_y(x)), averaged over y and z.
+std::vector<double> bz_modes(Simulation& sim, int modes) {
+    const Layout& l = sim.fields().layout;
+    std::vector<float> bz = test::owned_component(sim, sim.fields().b, 2);
+    std::vector<double> column(size_t(l.cells.x), 0.0);
+    for (int64_t n = 0; n < l.owned_volume(); ++n) column[size_t(n % l.cells.x)] += bz[size_t(n)];
+    std::vector<double> out;
+    for (int m = 1; m <= modes; ++m) {
+        const double k = 2 * kPi * m / l.cells.x;
+        double re = 0, im = 0;
+        for (int i = 0; i < l.cells.x; ++i) {
+            re += column[size_t(i)] * std::cos(k * (i + 0.5));
+            im -= column[size_t(i)] * std::sin(k * (i + 0.5));
+        }
+        out.push_back(std::hypot(re, im));
+    }
+    return out;
+}
+
+// The growth rate of one mode's amplitude A(t): ln A fitted from where it last lay below a
+// hundredth of its maximum to where it first reaches a fifth of it (the linear phase, above the
+// particles' noise and before saturation).
+double mode_growth_rate(const std::vector<double>& t, const std::vector<double>& a) {
+    const size_t top = size_t(std::max_element(a.begin(), a.end()) - a.begin());
+    size_t first = 0;
+    for (size_t i = 0; i < top; ++i)
+        if (a[i] < 0.01 * a[top]) first = i + 1;
+    std::vector<double> x, y;
+    for (size_t i = first; i < top && a[i] < 0.2 * a[top]; ++i) {
+        x.push_back(t[i]);
+        y.push_back(std::log(a[i]));
+    }
+    return x.size() < 3 ? 0 : test::slope(x, y);
+}
+
+TEST(Weibel, EachFilamentModeGrowsAtItsColdFluidRate) {
+    // Cold-fluid filamentation of two symmetric beams ±β0 (total density n), mode by mode:
+    // Γ⁴ + Γ²(k²c² + ω_p²/γ0³) = ω_p² β0² k²c²/γ0, tending to β0 ω_p/√γ0 at large k (0.465 at
+    // β0 = 0.5, where β0/γ0^{3/2} would be 0.403). Each mode k_m = 2π m/L along x is fitted alone
+    // (the total B energy mixes modes growing at different rates, and read 14 % low). The beams
+    // must stay cold: at 0.1 c/ω_p cells the finite-grid instability heats them to k·v_th ≈ Γ/3;
+    // at 0.05 c/ω_p with one binomial pass it does not reach these modes.
     const double skin = kSpeedOfLight / plasma_frequency(1e25);
-    SimConfig c = scenario_config("weibel", large() ? Int3{256, 4, 256} : Int3{128, 4, 4});
+    SimConfig c = scenario_config("weibel", Int3{128, 4, 4});
     for (double& d : c.cell) d = 0.05 * skin;
     c.temperature = 0.01;
     c.smoothing = 1;
-    c.ppc = 32;
+    c.ppc = large() ? 128 : 32;
     finish_config(c, 1);
     Simulation sim(c, MPI_COMM_SELF);
-    Series s = run_series(sim, 650);
-    const double gamma0 = 1 / std::sqrt(1 - c.drift * c.drift);
-    const double expected = c.drift / std::sqrt(gamma0);  // field growth rate in ω_p; energy grows at twice it
-    const double measured = test::field_growth_rate(s.t, s.magnetic, 1e-3, 1e-1);
-    std::printf("Weibel: field growth rate %.4f omega_p, cold theory %.4f (B energy %.3g -> %.3g J)\n", measured,
-                expected, s.magnetic.front(), *std::max_element(s.magnetic.begin(), s.magnetic.end()));
-    EXPECT_NEAR(measured / expected, 1.0, 0.2);
+    const double wp = internal_plasma_frequency(sim), dt = c.dt / sim.units().time;
+    const int modes = 4;
+    std::vector<double> t;
+    std::vector<std::vector<double>> amplitude(modes);
+    for (int n = 0; n < 650; ++n) {
+        sim.step();
+        t.push_back(sim.step_index() * dt * wp);
+        std::vector<double> a = bz_modes(sim, modes);
+        for (int m = 0; m < modes; ++m) amplitude[size_t(m)].push_back(a[size_t(m)]);
+    }
+    const double gamma0 = 1 / std::sqrt(1 - c.drift * c.drift), b2 = c.drift * c.drift;
+    const double length = c.cells.x * c.cell[0] / skin;  // in c/ω_p
+    for (int m = 2; m <= modes; ++m) {
+        const double k = 2 * kPi * m / length, p = k * k + 1 / (gamma0 * gamma0 * gamma0);
+        const double expected = std::sqrt(0.5 * (-p + std::sqrt(p * p + 4 * b2 * k * k / gamma0)));
+        const double measured = mode_growth_rate(t, amplitude[size_t(m - 1)]);
+        std::printf("Weibel mode %d (k c/omega_p %.2f): growth rate %.4f omega_p, cold fluid %.4f\n", m, k, measured, expected);
+        EXPECT_NEAR(measured / expected, 1.0, 0.05);
+    }
 }
 
 TEST(KelvinHelmholtz, ShearLayerGrowsAtTheESKHIRate) {

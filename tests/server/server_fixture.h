@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "patience.h"
 #include "server/client.h"
 #include "server/server.h"
 
@@ -16,8 +17,9 @@ namespace iris::test {
 
 using namespace std::chrono_literals;
 
+// Whether `condition` holds within `timeout` (polled): the patience, a cut-off for what never happens.
 template <class F>
-bool eventually(F condition, std::chrono::milliseconds timeout = 5000ms) {
+bool eventually(F condition, std::chrono::milliseconds timeout = kPatience) {
     auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
         if (condition()) return true;
@@ -50,7 +52,7 @@ struct ServerFixture : ::testing::Test {
         return false;
     }
     std::unique_ptr<server::ViewerClient> viewer(const std::string& sim, const std::string& token = "secret") {
-        return std::make_unique<server::ViewerClient>("127.0.0.1", server->http_port(), sim, token);
+        return std::make_unique<server::ViewerClient>("127.0.0.1", server->http_port(), sim, token, kPatience);
     }
 };
 

@@ -9,6 +9,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <optional>
 #include <stdexcept>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "net/framing.h"
+#include "patience.h"
 
 namespace iris::test {
 
@@ -38,7 +40,7 @@ public:
     ~Listener() { ::close(fd_); }
     uint16_t port() const { return port_; }
     // A connected socket, or -1 after `timeout`.
-    int accept_one(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+    int accept_one(std::chrono::milliseconds timeout = kPatience) {
         pollfd p{fd_, POLLIN, 0};
         if (::poll(&p, 1, int(timeout.count())) <= 0) return -1;
         return ::accept(fd_, nullptr, nullptr);
@@ -82,9 +84,24 @@ public:
         return true;
     }
     bool send(const net::Message& m) { return send_bytes(net::encode_frame(m)); }
+    // As send_bytes, but false once the other side has taken no byte for `patience`: a peer that
+    // stopped reading for good never takes one again, so this tells "blocked" from "slow" by
+    // progress rather than by how long the whole write took.
+    bool send_bytes_progressing(const std::vector<uint8_t>& bytes, std::chrono::milliseconds patience = kPatience) {
+        size_t at = 0;
+        while (at < bytes.size()) {
+            pollfd p{fd_, POLLOUT, 0};
+            if (::poll(&p, 1, int(patience.count())) <= 0) return false;
+            ssize_t n = ::send(fd_, bytes.data() + at, bytes.size() - at, MSG_NOSIGNAL | MSG_DONTWAIT);
+            if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) continue;
+            if (n <= 0) return false;
+            at += size_t(n);
+        }
+        return true;
+    }
 
     // The next whole message, or nothing when the peer closed or `timeout` passed.
-    std::optional<net::Message> receive(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+    std::optional<net::Message> receive(std::chrono::milliseconds timeout = kPatience) {
         auto deadline = std::chrono::steady_clock::now() + timeout;
         for (;;) {
             net::FrameDecoder::Result r = decoder_.next();
@@ -104,7 +121,7 @@ public:
         }
     }
     // The next message with this id, skipping others.
-    std::optional<net::Message> receive(net::MessageId id, std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+    std::optional<net::Message> receive(net::MessageId id, std::chrono::milliseconds timeout = kPatience) {
         auto deadline = std::chrono::steady_clock::now() + timeout;
         while (std::chrono::steady_clock::now() < deadline) {
             auto m = receive(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
@@ -114,7 +131,7 @@ public:
         return std::nullopt;
     }
     // Whether the other side closed the connection (reads until EOF or timeout).
-    bool closed_by_peer(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+    bool closed_by_peer(std::chrono::milliseconds timeout = kPatience) {
         auto deadline = std::chrono::steady_clock::now() + timeout;
         while (!closed_ && std::chrono::steady_clock::now() < deadline) {
             if (!receive(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now())) && !closed_)

@@ -2,6 +2,10 @@
 // and a slow or absent server never blocks the caller.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <future>
 #include <thread>
 
 #include "net/payloads.h"
@@ -10,6 +14,7 @@
 
 using namespace iris::net;
 using namespace std::chrono_literals;
+using iris::test::kPatience;
 using iris::test::Listener;
 using iris::test::Peer;
 
@@ -30,7 +35,7 @@ SimLink::Options options(uint16_t port) {
 }
 
 template <class F>
-bool eventually(F condition, std::chrono::milliseconds timeout = 5000ms) {
+bool eventually(F condition, std::chrono::milliseconds timeout = kPatience) {
     auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
         if (condition()) return true;
@@ -39,7 +44,36 @@ bool eventually(F condition, std::chrono::milliseconds timeout = 5000ms) {
     return condition();
 }
 
-Message big_frame(size_t bytes) { return Message{MessageId::Image, std::vector<uint8_t>(bytes, 7)}; }
+// A frame of `bytes` whose first four bytes are its number.
+Message big_frame(size_t bytes, uint32_t number = 0) {
+    Message m{MessageId::Image, std::vector<uint8_t>(bytes, 7)};
+    std::memcpy(m.payload.data(), &number, sizeof number);
+    return m;
+}
+uint32_t number_of(const Message& m) {
+    uint32_t number = 0;
+    std::memcpy(&number, m.payload.data(), sizeof number);
+    return number;
+}
+
+// Runs `calls` on a thread of their own and fails the test if they have not returned within the
+// patience. The tests below make blocking mean "never returns" (nothing ever listens, or the peer
+// never reads), so the patience only turns such a hang into a failure; it bounds no speed.
+template <class F>
+void expect_returns(F calls, const char* what) {
+    std::promise<void> done;
+    std::future<void> returned = done.get_future();
+    std::thread caller([&] {
+        calls();
+        done.set_value();
+    });
+    if (returned.wait_for(kPatience) != std::future_status::ready) {
+        ADD_FAILURE() << what << " did not return: the calls block";
+        std::fflush(stdout);
+        std::_Exit(1);  // the blocked calls still hold the link: nothing here can end them
+    }
+    caller.join();
+}
 }  // namespace
 
 TEST(SimLink, IntroducesThenSendsInOrderAndReceivesInOrder) {
@@ -101,6 +135,8 @@ TEST(SimLink, ReconnectsAndIntroducesAgain) {
     EXPECT_EQ(link.applied(), 0u);  // counting starts again on the new connection
 }
 
+// Never blocks, without a clock: nothing listens on the port for the whole test, so a send_frame
+// that waited for a connection (or for its frame to go out) would never return.
 TEST(SimLink, AbsentServerDropsFramesWithoutBlocking) {
     uint16_t port;
     {
@@ -108,25 +144,54 @@ TEST(SimLink, AbsentServerDropsFramesWithoutBlocking) {
         port = probe.port();
     }  // nothing listens there now
     SimLink link(options(port), introduction());
-    auto start = std::chrono::steady_clock::now();
-    for (int i = 0; i < 100; ++i) link.send_frame(big_frame(1 << 16));
-    EXPECT_LT(std::chrono::steady_clock::now() - start, 500ms);
-    EXPECT_EQ(link.frames_dropped(), 100u);
+    expect_returns([&] {
+        for (int i = 0; i < 100; ++i) link.send_frame(big_frame(1 << 16));
+    }, "100 send_frame calls with no server");
+    EXPECT_EQ(link.frames_dropped(), 100u);  // each counted at once, none held for later
+    EXPECT_EQ(link.frames_sent(), 0u);
     EXPECT_FALSE(link.connected());
     EXPECT_TRUE(eventually([&] { return !link.last_error().empty(); }));
 }
 
+// Never blocks and drops the oldest, without a clock: the server accepts and never reads while the
+// frames are given, so once the link's socket is full it stays full. 200 frames of 1 MiB are far
+// more than any socket holds: a send_frame that waited on the socket (or on room in the queue)
+// would never return. Then the server reads everything: what arrives is in order, ends with the
+// newest frame_queue frames (a full queue drops its oldest, never the newest), and every frame
+// either arrived or was counted dropped.
 TEST(SimLink, StalledServerDropsOldestFramesAndNeverBlocks) {
     Listener listener;
     SimLink link(options(listener.port()), introduction());
-    Peer server(listener.accept_one());  // accepts, then never reads
+    Peer server(listener.accept_one());  // reads nothing until all frames are given
+    ASSERT_TRUE(server.valid());
     ASSERT_TRUE(eventually([&] { return link.connected(); }));
-    auto start = std::chrono::steady_clock::now();
-    for (int i = 0; i < 200; ++i) link.send_frame(big_frame(1 << 20));
-    auto took = std::chrono::steady_clock::now() - start;
-    EXPECT_LT(took, 2s);  // copies of 200 MiB at most; no waiting on the socket
-    EXPECT_GE(link.frames_dropped(), 150u);
-    EXPECT_LE(link.frames_sent(), 50u);
+    const uint32_t count = 200;
+    expect_returns([&] {
+        for (uint32_t i = 0; i < count; ++i) link.send_frame(big_frame(1 << 20, i));
+    }, "200 send_frame calls to a server that reads nothing");
+    EXPECT_TRUE(link.connected());
+    // Given so far: sent, dropped, or still waiting (the frame_queue newest, and one being written).
+    uint64_t sent = link.frames_sent(), dropped = link.frames_dropped();
+    EXPECT_LE(sent + dropped, count);
+    EXPECT_GE(sent + dropped + 3 + 1, count);
+    EXPECT_GE(dropped, 150u) << "most frames are dropped: the socket holds a few MiB at most";
+
+    // No frame is given from here on, so none is dropped: the server gets exactly the others.
+    std::vector<uint32_t> arrived;
+    while (arrived.size() < count - dropped) {
+        auto m = server.receive(MessageId::Image);
+        ASSERT_TRUE(m) << "frame " << arrived.size() << " of the " << count - dropped << " not dropped";
+        ASSERT_EQ(m->payload.size(), size_t(1) << 20);
+        arrived.push_back(number_of(*m));
+    }
+    for (size_t k = 1; k < arrived.size(); ++k) EXPECT_LT(arrived[k - 1], arrived[k]) << "in order";
+    ASSERT_GE(arrived.size(), 3u);
+    for (uint32_t newest = count - 3; newest < count; ++newest)
+        EXPECT_EQ(arrived[arrived.size() - (count - newest)], newest) << "the newest frames were kept";
+    EXPECT_TRUE(eventually([&] { return link.frames_sent() == arrived.size(); }));
+    EXPECT_EQ(link.frames_dropped(), dropped) << "nothing dropped once no frame was given";
+    std::printf("%zu of %u frames arrived (%llu sent before the server read), the rest dropped\n", arrived.size(), count,
+                (unsigned long long)sent);
 }
 
 TEST(SimLink, UnpolledBytesAreBoundedAndNothingIsLost) {
@@ -144,7 +209,9 @@ TEST(SimLink, UnpolledBytesAreBoundedAndNothingIsLost) {
         for (int i = 0; i < count; ++i)
             server.send(make_json_text(MessageId::SceneUpdate, "{\"step\": 0.5" + pad + ", \"iso_value\": " + std::to_string(i) + "}"));
     });
-    std::this_thread::sleep_for(300ms);  // let the link read as far as it will
+    // Not a bound: time for the link to read as far as it will. On a loaded machine it reads less
+    // meanwhile, and the checks below still hold.
+    std::this_thread::sleep_for(300ms);
     std::vector<SimLink::Received> got = link.poll();
     size_t bytes = 0;
     for (auto& r : got) bytes += r.message.payload.size();

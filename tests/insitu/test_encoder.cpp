@@ -39,7 +39,8 @@ TEST(FrameEncoder, NewestStreamFrameWinsRequestedFramesAllArrive) {
     test::Peer server(listener.accept_one());
     ASSERT_TRUE(server.valid());
     ASSERT_TRUE(server.receive(net::MessageId::VisName));
-    for (int i = 0; i < 200 && !link.connected(); ++i) std::this_thread::sleep_for(5ms);
+    auto deadline = std::chrono::steady_clock::now() + test::kPatience;  // a cut-off for a hang only
+    while (!link.connected() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
     ASSERT_TRUE(link.connected());
 
     insitu::FrameEncoder encoder(link);

@@ -31,7 +31,7 @@ std::vector<uint8_t> header(uint32_t id, uint32_t length) {
 }
 
 std::string error_from(Peer& peer) {
-    auto m = peer.receive(MessageId::Error, 5000ms);
+    auto m = peer.receive(MessageId::Error);
     return m ? net::decode_text(*m) : "";
 }
 
@@ -40,7 +40,7 @@ void expect_serving(ServerFixture& f, const std::string& name) {
     TestSimulation sim(f.server->sim_port(), name);
     ASSERT_TRUE(eventually([&] { return f.listed(name); })) << name;
     auto v = f.viewer(name);
-    ASSERT_TRUE(v->receive_frame(5s).has_value()) << name;
+    ASSERT_TRUE(v->receive_frame(kPatience).has_value()) << name;
 }
 
 size_t resident_bytes() {
@@ -148,16 +148,16 @@ TEST_F(Malformed, FromTheClientSide) {
     };
     for (const char* text : bad) {
         v->send_raw(text);
-        auto error = v->receive_type("Error", 5s);
+        auto error = v->receive_type("Error", kPatience);
         EXPECT_TRUE(error.has_value()) << text;
     }
     v->send_raw("\x01\x02\x03", false);  // binary from a client
-    EXPECT_TRUE(v->receive_type("Error", 5s).has_value());
+    EXPECT_TRUE(v->receive_type("Error", kPatience).has_value());
     v->send_raw("{\"a\": " + std::string(200, '[') + std::string(200, ']') + "}");
-    EXPECT_TRUE(v->receive_type("Error", 5s).has_value());
+    EXPECT_TRUE(v->receive_type("Error", kPatience).has_value());
     // Still the same session, and it still steers.
     v->send({{"type", "IsoSurfaceValue"}, {"value", 0.3}});
-    EXPECT_TRUE(v->receive_type("Ack", 5s).has_value());
+    EXPECT_TRUE(v->receive_type("Ack", kPatience).has_value());
     for (auto& m : sim.received()) {
         EXPECT_NE(m.id, MessageId::CloseConnection);
         EXPECT_NE(m.id, MessageId::VisName);
@@ -222,12 +222,12 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
     std::string upgrade = "GET /ws?sim=heavy HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
                           "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n";
     stalled.send_bytes(std::vector<uint8_t>(upgrade.begin(), upgrade.end()));
-    std::atomic<bool> done{false};
+    std::atomic<bool> done{false};  // the good viewer reads until then
     std::atomic<int> good_frames{0};
     std::atomic<bool> good_ready{false};
     std::thread good_reader([&] {
         auto good = viewer("heavy");
-        good_ready = good->receive_type("Simulation", 5s).has_value();
+        good_ready = good->receive_type("Simulation", kPatience).has_value();
         while (!done.load())
             if (auto in = good->receive(100ms); in && !in->text) ++good_frames;
     });
@@ -235,21 +235,28 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
 
     size_t before = resident_bytes();
     size_t peak = before;
-    auto start = std::chrono::steady_clock::now();
     size_t half = 0;
-    for (int i = 0; i < 120; ++i) {
-        ASSERT_TRUE(sim.send_bytes(frame));  // blocks only if the server stopped reading the simulation
+    // At least 120 frames, and on until the good viewer has had 11 of them (at most 600): whether
+    // others are served is counted in frames while the stalled client reads nothing, not in seconds.
+    int sent = 0;
+    for (; sent < 120 || (good_frames.load() <= 10 && sent < 600); ++sent) {
+        // A server that stopped reading the simulation (waiting on the stalled client) would never
+        // take another byte: a write making no progress within the patience is that, not slowness.
+        if (!sim.send_bytes_progressing(frame)) {
+            ADD_FAILURE() << "the server stopped reading the simulation at frame " << sent;
+            break;
+        }
         peak = std::max(peak, resident_bytes());
-        if (i == 59) half = peak;
+        if (sent == 59) half = peak;
         std::this_thread::sleep_for(2ms);
     }
-    auto took = std::chrono::steady_clock::now() - start;
-    std::this_thread::sleep_for(300ms);
+    std::this_thread::sleep_for(300ms);  // not a bound: the last frames on their way to the good viewer
     done = true;
     good_reader.join();
     // 120 frames are 360 MB; the stalled client may hold a frame or two of them, never the stream.
-    std::printf("resident memory grew by %.1f MB over the first 60 frames of %.1f MB past a stalled client, %.1f MB over the next 60\n",
-                (half - before) / 1e6, frame.size() / 1e6, (peak - half) / 1e6);
+    std::printf("resident memory grew by %.1f MB over the first 60 frames of %.1f MB past a stalled client, %.1f MB over the next %d; "
+                "the good viewer got %d frames\n",
+                (half - before) / 1e6, frame.size() / 1e6, (peak - half) / 1e6, sent - 60, good_frames.load());
 #ifndef __SANITIZE_THREAD__  // ThreadSanitizer's shadow memory grows with every byte touched
     // A few frames in flight (decoder, latest, each client's slot and write) and allocator slack,
     // then flat: the stream itself (950 MB) is never held.
@@ -257,7 +264,6 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
     EXPECT_LT(peak - half, 5 * frame.size());
 #endif
     EXPECT_GT(good_frames.load(), 10);
-    EXPECT_LT(took, 60s);
     EXPECT_TRUE(listed("heavy"));
 }
 
@@ -269,11 +275,11 @@ TEST_F(Malformed, ConnectionsBeyondTheLimitAreClosed) {
     std::vector<Peer> held;
     for (int i = 0; i < 3; ++i) held.push_back(Peer::connect_to(server->http_port()));
     Peer over = Peer::connect_to(server->http_port());
-    EXPECT_TRUE(over.closed_by_peer(2000ms));
+    EXPECT_TRUE(over.closed_by_peer());
     std::vector<Peer> sims;
     for (int i = 0; i < 2; ++i) sims.push_back(Peer::connect_to(server->sim_port()));
     Peer sim_over = Peer::connect_to(server->sim_port());
-    EXPECT_TRUE(sim_over.closed_by_peer(2000ms));
+    EXPECT_TRUE(sim_over.closed_by_peer());
     held.clear();  // slots come back as connections close
     sims.clear();
     EXPECT_TRUE(eventually([&] {
@@ -298,18 +304,27 @@ TEST_F(Malformed, UnnamedConnectionMayNotSendImages) {
     named.send(net::make_text(MessageId::VisName, "named"));
     ASSERT_TRUE(eventually([&] { return listed("named"); }));
     ASSERT_TRUE(named.send_bytes(header(uint32_t(MessageId::Image), net::kMaxPayload + 1)));
-    EXPECT_FALSE(named.closed_by_peer(500ms));
+    // Its bytes (not an image): answered with Error, which shows the server read past the header.
+    ASSERT_TRUE(named.send_bytes(std::vector<uint8_t>(net::kMaxPayload + 1, 0)));
+    std::string answer = error_from(named);
+    EXPECT_NE(answer.find("Image"), std::string::npos) << answer;
+    EXPECT_EQ(answer.find("over the limit"), std::string::npos) << answer;
+    EXPECT_FALSE(named.closed_by_peer(500ms));  // a window for a close that must not come
     expect_serving(*this, "after-stranger");
 }
 
 TEST_F(Malformed, SilentSimulationConnectionIsLetGo) {
     server::Settings s = test_settings();
-    s.introduction_timeout_ms = 300;
+    // Long enough that the named peer's VisName, in the server's socket from the start, is read
+    // before it even on a loaded machine; the silent one is let go once it passes.
+    s.introduction_timeout_ms = 1000;
     start(s);
     Peer silent = Peer::connect_to(server->sim_port());
     Peer named = Peer::connect_to(server->sim_port());
     named.send(net::make_text(MessageId::VisName, "prompt"));
-    EXPECT_TRUE(silent.closed_by_peer(3000ms));
+    EXPECT_TRUE(silent.closed_by_peer());
+    // Both were let in at once, so had the named one's timer been left running it would have
+    // closed it by now too; the window is for that close to show.
     EXPECT_FALSE(named.closed_by_peer(500ms));
     EXPECT_TRUE(listed("prompt"));
 }

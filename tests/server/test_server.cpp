@@ -30,43 +30,54 @@ TEST_F(Server, ListsStreamsAndSteers) {
     EXPECT_EQ(entry["sources"], json({"E_magnitude", "B_magnitude"}));
 
     auto v = viewer("lwfa");
-    auto info = v->receive_type("Simulation", 5s);
+    auto info = v->receive_type("Simulation", kPatience);
     ASSERT_TRUE(info);
     EXPECT_EQ((*info)["value"]["name"], "lwfa");
     EXPECT_EQ((*info)["value"]["area"].size(), 6u);
-    auto frame = v->receive_frame(5s);
+    auto frame = v->receive_frame(kPatience);
     ASSERT_TRUE(frame);
     EXPECT_EQ(frame->header.width, 64u);
     EXPECT_TRUE(frame->header_json.contains("fps"));
 
-    v->send({{"type", "CameraPosition"}, {"value", {3, 2, 1}}});
-    auto ack = v->receive_type("Ack", 5s);
-    ASSERT_TRUE(ack);
-    uint64_t seq = (*ack)["seq"];
-    // The camera moved: a preview first (scale 2), then full quality once it rests.
+    // The camera moves: previews (scale 2) while it moves, full quality once it rests. A preview
+    // lasts preview_hold_ms after a move, and a simulation slowed by load may render its next frame
+    // later than that; so moves go on until a frame rendered after one of them is a preview, and
+    // the check does not depend on how fast frames come.
     bool preview = false, full_after = false;
-    auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (std::chrono::steady_clock::now() < deadline && !full_after) {
-        auto f = v->receive_frame(2s);
-        ASSERT_TRUE(f);
-        if (f->header.applied < seq) continue;
-        if (f->header.scale == 2) preview = true;
-        if (preview && f->header.scale == 1) full_after = true;
+    uint64_t seq = 0;
+    for (int move = 0; move < 50 && !preview; ++move) {
+        v->send({{"type", "CameraPosition"}, {"value", {3, 2, 1 + move}}});
+        auto ack = v->receive_type("Ack", kPatience);
+        ASSERT_TRUE(ack);
+        seq = (*ack)["seq"];
+        for (;;) {  // the first frame rendered after this move
+            auto f = v->receive_frame(kPatience);
+            ASSERT_TRUE(f);
+            if (f->header.applied < seq) continue;
+            preview = f->header.scale == 2;
+            break;
+        }
     }
     EXPECT_TRUE(preview);
+    // Once the camera rests, full size again (counted in frames, not seconds).
+    for (int i = 0; i < 1000 && preview && !full_after; ++i) {
+        auto f = v->receive_frame(kPatience);
+        ASSERT_TRUE(f);
+        full_after = f->header.applied >= seq && f->header.scale == 1;
+    }
     EXPECT_TRUE(full_after);
     v->send({{"type", "SimPause"}});
-    ASSERT_TRUE(v->receive_type("Ack", 5s));
-    auto paused = v->receive_type("SimState", 5s);
+    ASSERT_TRUE(v->receive_type("Ack", kPatience));
+    auto paused = v->receive_type("SimState", kPatience);
     ASSERT_TRUE(paused);
     EXPECT_EQ((*paused)["value"]["paused"], true);
     EXPECT_TRUE(eventually([&] { return listed("lwfa", "paused"); }));
 
     v->send({{"type", "RequestImage"}, {"value", {{"format", "png"}}}});
-    ASSERT_TRUE(v->receive_type("Ack", 5s));
+    ASSERT_TRUE(v->receive_type("Ack", kPatience));
     bool got_png = false;
     for (int i = 0; i < 50 && !got_png; ++i) {
-        auto f = v->receive_frame(2s);
+        auto f = v->receive_frame(kPatience);
         ASSERT_TRUE(f);
         got_png = f->header.format == "png" && f->header.request != 0;
     }
@@ -101,13 +112,12 @@ TEST_F(Server, SeveralClientsSeeTheSameState) {
     ASSERT_TRUE(eventually([&] { return listed("shared"); }));
     auto a = viewer("shared");
     auto b = viewer("shared", "");  // a watcher
-    ASSERT_TRUE(b->receive_type("Simulation", 5s));
+    ASSERT_TRUE(b->receive_type("Simulation", kPatience));
     a->send({{"type", "SceneUpdate"}, {"value", {{"background", {0.25, 0.5, 0.75}}}}});
-    ASSERT_TRUE(a->receive_type("Ack", 5s));
+    ASSERT_TRUE(a->receive_type("Ack", kPatience));
     bool seen = false;
-    auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (!seen && std::chrono::steady_clock::now() < deadline) {
-        auto s = b->receive_type("SceneState", 2s);
+    for (int i = 0; i < 100 && !seen; ++i) {  // counted in SceneStates, not seconds
+        auto s = b->receive_type("SceneState", kPatience);
         ASSERT_TRUE(s);
         seen = (*s)["value"]["background"] == json({0.25, 0.5, 0.75});
     }
@@ -119,13 +129,22 @@ TEST_F(Server, WatchersMayNotSteerAndWrongTokensAreRefused) {
     ASSERT_TRUE(eventually([&] { return listed("guarded"); }));
     auto watcher = viewer("guarded", "");
     watcher->send({{"type", "SimPause"}});
-    auto error = watcher->receive_type("Error", 5s);
+    auto error = watcher->receive_type("Error", kPatience);
     ASSERT_TRUE(error);
     EXPECT_NE((*error)["message"].get<std::string>().find("token"), std::string::npos);
-    EXPECT_TRUE(watcher->receive_frame(5s).has_value());  // still watching
+    EXPECT_TRUE(watcher->receive_frame(kPatience).has_value());  // still watching
     EXPECT_THROW(viewer("guarded", "wrong"), iris::Error);
     EXPECT_THROW(viewer("nosuchsim"), iris::Error);
-    std::this_thread::sleep_for(100ms);
+    // A barrier instead of a wait: the server refused the SimPause before it answered Error, so a
+    // steering message sent now reaches the simulation after anything it could have forwarded.
+    auto steerer = viewer("guarded");
+    steerer->send({{"type", "Weighting"}, {"value", 0.5}});
+    ASSERT_TRUE(steerer->receive_type("Ack", kPatience));
+    ASSERT_TRUE(eventually([&] {
+        for (auto& m : sim.received())
+            if (m.id == net::MessageId::Weighting) return true;
+        return false;
+    }));
     for (auto& m : sim.received()) EXPECT_NE(m.id, net::MessageId::SimPause);
 }
 
@@ -149,9 +168,9 @@ TEST_F(Server, FinishedSimulationStaysListedAndViewersAreTold) {
     auto sim = std::make_unique<TestSimulation>(server->sim_port(), "ending");
     ASSERT_TRUE(eventually([&] { return listed("ending"); }));
     auto v = viewer("ending");
-    ASSERT_TRUE(v->receive_type("Simulation", 5s));
+    ASSERT_TRUE(v->receive_type("Simulation", kPatience));
     sim.reset();  // sends CloseConnection
-    auto closed = v->receive_type("Closed", 5s);
+    auto closed = v->receive_type("Closed", kPatience);
     ASSERT_TRUE(closed);
     EXPECT_TRUE(eventually([&] { return listed("ending", "finished"); }));
     EXPECT_THROW(viewer("ending"), iris::Error);
@@ -167,9 +186,9 @@ TEST_F(Server, SimulationWhoseConnectionDropsIsListedAsLost) {
     ASSERT_TRUE(crashing->send(net::make_text(net::MessageId::VisName, "crashing")));
     ASSERT_TRUE(crashing->receive(net::MessageId::StreamSettings).has_value());
     auto v = viewer("crashing");
-    ASSERT_TRUE(v->receive_type("Simulation", 5s));
+    ASSERT_TRUE(v->receive_type("Simulation", kPatience));
     crashing.reset();  // the socket closes without a goodbye
-    auto closed = v->receive_type("Closed", 5s);
+    auto closed = v->receive_type("Closed", kPatience);
     ASSERT_TRUE(closed);
     EXPECT_NE(closed->value("message", "").find("without CloseConnection"), std::string::npos) << closed->dump();
     EXPECT_TRUE(eventually([&] { return listed("crashing", "lost"); }));
@@ -194,9 +213,9 @@ TEST_F(Server, FinishedSimulationGivesBackItsConnectionWhileViewersStay) {
         auto sim = std::make_unique<TestSimulation>(server->sim_port(), name);
         ASSERT_TRUE(eventually([&] { return listed(name); })) << name << " was not let in";
         staying.push_back(viewer(name));
-        ASSERT_TRUE(staying.back()->receive_type("Simulation", 5s));
+        ASSERT_TRUE(staying.back()->receive_type("Simulation", kPatience));
         sim.reset();
-        ASSERT_TRUE(staying.back()->receive_type("Closed", 5s));
+        ASSERT_TRUE(staying.back()->receive_type("Closed", kPatience));
         EXPECT_FALSE(staying.back()->closed());
     }
 }
@@ -212,20 +231,38 @@ TEST_F(Server, UnansweredImageRequestIsGivenUp) {
     ASSERT_TRUE(sim.receive(net::MessageId::StreamSettings).has_value());
     auto asking = viewer("dropping", "");
     auto other = viewer("dropping", "");
-    ASSERT_TRUE(asking->receive_type("Simulation", 5s));
-    ASSERT_TRUE(other->receive_type("Simulation", 5s));
+    ASSERT_TRUE(asking->receive_type("Simulation", kPatience));
+    ASSERT_TRUE(other->receive_type("Simulation", kPatience));
     const json request = {{"type", "RequestImage"}, {"value", {{"format", "png"}}}};
+    auto asked = std::chrono::steady_clock::now();
     asking->send(request);
-    ASSERT_TRUE(asking->receive_type("Ack", 5s));
+    ASSERT_TRUE(asking->receive_type("Ack", kPatience));
     auto first = sim.receive(net::MessageId::RequestImage);
     ASSERT_TRUE(first.has_value());
     asking->send(request);
-    auto busy = asking->receive_type("Error", 5s);
+    auto busy = asking->receive_type("Error", kPatience);
     ASSERT_TRUE(busy);
     EXPECT_NE(busy->value("message", "").find("still on its way"), std::string::npos) << busy->dump();
-    std::this_thread::sleep_for(400ms);
-    asking->send(request);
-    EXPECT_TRUE(asking->receive_type("Ack", 5s));
+    // Given up after request_timeout_ms: asking again is refused as busy until then, and
+    // acknowledged once it has passed (whenever a loaded machine gets there; not before it).
+    bool acknowledged = false;
+    for (int attempt = 0; attempt < 1000 && !acknowledged; ++attempt) {
+        std::this_thread::sleep_for(20ms);
+        asking->send(request);
+        json answer = json::object();
+        while (answer.value("type", "") != "Ack" && answer.value("type", "") != "Error") {
+            auto reply = asking->receive(kPatience);
+            ASSERT_TRUE(reply);
+            if (reply->text) answer = json::parse(reply->data);
+        }
+        acknowledged = answer["type"] == "Ack";
+        if (!acknowledged) {
+            EXPECT_NE(answer.value("message", "").find("still on its way"), std::string::npos) << answer.dump();
+        }
+    }
+    EXPECT_TRUE(acknowledged);
+    EXPECT_GE(std::chrono::steady_clock::now() - asked, std::chrono::milliseconds(s.request_timeout_ms))
+        << "the request was given up before its time";
     // The answer to the first request comes after all: nobody gets it.
     std::vector<uint8_t> rgb(16 * 16 * 3, 128);
     net::ImageHeader h;
@@ -235,8 +272,20 @@ TEST_F(Server, UnansweredImageRequestIsGivenUp) {
     std::vector<uint8_t> png = net::encode_png(rgb.data(), 16, 16);
     h.bytes = png.size();
     ASSERT_TRUE(sim.send(net::make_image(h, png)));
-    EXPECT_FALSE(other->receive_frame(500ms).has_value());
-    EXPECT_FALSE(asking->receive_frame(100ms).has_value());
+    // Then a stream frame: a barrier, as the server takes the simulation's messages in order. The
+    // first frame either viewer gets is that one, not the late answer.
+    net::ImageHeader stream = h;
+    stream.format = "jpeg";
+    stream.request = 0;
+    std::vector<uint8_t> jpeg = net::encode_jpeg(rgb.data(), 16, 16, 80);
+    stream.bytes = jpeg.size();
+    ASSERT_TRUE(sim.send(net::make_image(stream, jpeg)));
+    for (auto* viewer : {other.get(), asking.get()}) {
+        auto f = viewer->receive_frame(kPatience);
+        ASSERT_TRUE(f);
+        EXPECT_EQ(f->header.request, 0u);
+        EXPECT_EQ(f->header.format, "jpeg");
+    }
 }
 
 TEST_F(Server, AnswersTheUdpList) {
@@ -271,7 +320,7 @@ TEST_F(Server, SimLinkReconnectsToARestartedServer) {
     EXPECT_TRUE(eventually([&] { return listed("survivor"); }, 10s));
     EXPECT_GE(sim.link().connections(), 2u);
     auto v = viewer("survivor");
-    EXPECT_TRUE(v->receive_frame(5s).has_value());
+    EXPECT_TRUE(v->receive_frame(kPatience).has_value());
 }
 
 TEST_F(Server, ServesTheWebClientFromItsFolderOnly) {
@@ -302,14 +351,14 @@ TEST_F(Server, FixedQualityKeepsFullResolutionWhileTheCameraMoves) {
     ASSERT_TRUE(eventually([&] { return listed("fixed"); }));
     auto v = viewer("fixed");
     v->send({{"type", "Quality"}, {"value", {{"quality", 70}, {"adaptive", false}}}});
-    ASSERT_TRUE(v->receive_type("Ack", 5s));
+    ASSERT_TRUE(v->receive_type("Ack", kPatience));
     v->send({{"type", "CameraPosition"}, {"value", {0, 1, 2}}});
-    auto ack = v->receive_type("Ack", 5s);
+    auto ack = v->receive_type("Ack", kPatience);
     ASSERT_TRUE(ack);
     uint64_t seq = (*ack)["seq"];
     int checked = 0;
     for (int i = 0; i < 100 && checked < 5; ++i) {
-        auto f = v->receive_frame(2s);
+        auto f = v->receive_frame(kPatience);
         ASSERT_TRUE(f);
         if (f->header.applied < seq) continue;
         EXPECT_EQ(f->header.scale, 1);
@@ -327,11 +376,18 @@ TEST_F(Server, VanishingClientsLeaveTheOthersServed) {
         auto gone = viewer("busy", round % 2 ? "" : "secret");
         gone->receive(std::chrono::milliseconds(round % 5));  // somewhere in the middle of a frame, or not
     }  // each one's socket closes without a WebSocket goodbye
-    int frames = 0;
-    auto until = std::chrono::steady_clock::now() + 500ms;
-    while (std::chrono::steady_clock::now() < until)
-        if (auto in = steady->receive(100ms); in && !in->text) ++frames;
-    EXPECT_GT(frames, 5);
+    // The steady viewer is still served: frames of later steps than any before the others
+    // vanished keep coming (counted in frames, not in seconds).
+    const uint64_t after = sim.step();
+    int later = 0;
+    for (int i = 0; i < 1000 && later < 6; ++i) {
+        auto f = steady->receive_frame(kPatience);
+        ASSERT_TRUE(f);
+        if (f->header.step > after) ++later;
+    }
+    EXPECT_EQ(later, 6);
     EXPECT_TRUE(eventually([&] { return list()[0]["viewers"] == 1; }));
+    std::printf("the link sent %llu frames and dropped %llu\n", (unsigned long long)sim.link().frames_sent(),
+                (unsigned long long)sim.link().frames_dropped());
     EXPECT_LT(sim.link().frames_dropped(), 10u);  // the simulation never waited on any of them
 }

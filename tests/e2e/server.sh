@@ -3,6 +3,21 @@
 # (steering with TOKEN). `server_prefix` (an array, e.g. (taskset -c 1)) runs the server under a
 # command; `launch_server SIM_PORT HTTP_PORT` starts it again on given ports (a restart).
 #   start_server BUILD WORK TOKEN
+# How long a test waits for something that must happen (the server's ports, a simulation in the
+# list, a state, a frame) before it calls that a failure: a cut-off that turns a hang into a
+# failure, not a speed bound. A passing run never waits it out; everything waited for comes within
+# seconds even under a sanitizer beside a CPU hog, so only what never comes reaches it.
+patience=60
+# wait_for SECONDS COMMAND...: COMMAND every 0.1 s until it succeeds (status 0), or 1 once SECONDS
+# of wall time have passed (counted by the clock, so a slow COMMAND does not stretch the wait).
+wait_for() {
+  local end=$((SECONDS + $1))
+  shift
+  until "$@"; do
+    [ "$SECONDS" -lt "$end" ] || return 1
+    sleep 0.1
+  done
+}
 pids=()
 server_prefix=()
 cleanup() {
@@ -16,7 +31,7 @@ launch_server() {
   "${server_prefix[@]}" "$server_build/apps/iris-server" --sim-port "$1" --http-port "$2" --token "$client_token" > "$log" 2>&1 &
   server_pid=$!
   pids+=($server_pid)
-  for _ in $(seq 100); do grep -q '^http-port' "$log" && break; sleep 0.1; done
+  wait_for "$patience" grep -q '^http-port' "$log" || true
   sim_port=$(awk '/^sim-port/ {print $2}' "$log")
   http_port=$(awk '/^http-port/ {print $2}' "$log")
   [ -n "$sim_port" ] && [ -n "$http_port" ] || { echo "FAIL: the server printed no ports"; cat "$log"; exit 1; }

@@ -18,8 +18,19 @@
 
 The viewers' rules, which the checks hold them to: every frame is a well-formed Iris frame (u32
 header length, JSON header, JPEG or PNG bytes of the stated length), steps never go back within a
-session, and while a viewer reads, frames keep coming (no gap over --gap seconds).
+session, and while a viewer reads, frames keep coming (no gap over the gap limit, below).
+
+No check here bounds how fast anything is. The gap limit is relative: the larger of IRIS_SOAK_GAP
+seconds (default 5) and GAP_STEPS of the simulation's steps, whose length is measured in the same
+run from the frames themselves (the median of seconds per step between a viewer's consecutive
+frames; a viewer that the server stalls misses frames, but the steps move on with the seconds, so a
+stall does not move that median). A sanitizer or a loaded machine makes steps longer and the limit
+with them; a viewer the server stalls (behind a stalled one, or a dead simulation) gets no frame
+until a TCP timeout, minutes, far beyond either. Answers that must come (an Error to a malformed
+message, the server's handshake reply) are waited for up to PATIENCE seconds: a cut-off for what
+never comes, not a speed bound (what comes, comes in well under a second).
 """
+import statistics
 import asyncio
 import base64
 import json
@@ -30,7 +41,9 @@ import struct
 import sys
 import time
 
-GAP_LIMIT = float(os.environ.get("IRIS_SOAK_GAP", "5"))  # seconds without a frame while reading
+GAP_FLOOR = float(os.environ.get("IRIS_SOAK_GAP", "5"))  # seconds without a frame while reading, at least
+GAP_STEPS = 4  # or this many of the simulation's steps, where they are longer (see above)
+PATIENCE = 30  # seconds: how long an answer that must come is waited for
 
 # What the unauthorised client tries; no authorised client of the soak ever sends these values,
 # so seeing one in the steering state (or in a rank's trace) means it got through.
@@ -98,7 +111,7 @@ class WebSocket:
         writer.write((f"GET {target} HTTP/1.1\r\nHost: {host}:{port}\r\nUpgrade: websocket\r\n"
                       f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
         try:
-            head = await asyncio.wait_for(reader.readuntil(b"\r\n\r\n"), 10)
+            head = await asyncio.wait_for(reader.readuntil(b"\r\n\r\n"), PATIENCE)
         except (asyncio.IncompleteReadError, asyncio.TimeoutError, asyncio.LimitOverrunError, OSError) as e:
             writer.close()
             raise Refused(0, f"no handshake reply ({type(e).__name__})")
@@ -252,11 +265,14 @@ class Record:
         self.gap = 0.0
         self.segment_frames = 0
         self.last_step = None
+        self.paces = []  # seconds per step between consecutive stream frames while reading
+        self.last_stream = None  # (time, step) of the last stream frame while reading
 
     def begin_reading(self):
         self.reading_since = self.last_frame_at = time.monotonic()
         self.gap = 0.0
         self.segment_frames = 0
+        self.last_stream = None
 
     def end_reading(self):
         if self.reading_since is None:
@@ -283,11 +299,27 @@ class Record:
             if self.last_step is not None and step < self.last_step:
                 self.problems.append(f"step went back from {self.last_step} to {step}")
             self.last_step = step
+            if self.reading_since is not None:
+                if self.last_stream is not None and step > self.last_stream[1]:
+                    self.paces.append((now - self.last_stream[0]) / (step - self.last_stream[1]))
+                self.last_stream = (now, step)
         return header
 
     def summary(self):
         return {"sessions": self.sessions, "frames": self.frames, "connect_failures": self.connect_failures,
                 "segments": self.segments, "problems": self.problems}
+
+
+def step_seconds(records):
+    """The simulation's seconds per step as the viewers saw it (median), or None."""
+    paces = [p for r in records for p in r.paces]
+    return statistics.median(paces) if paces else None
+
+
+def gap_limit(records):
+    """Seconds a reading viewer may go without a frame: GAP_FLOOR, or GAP_STEPS steps if longer."""
+    step = step_seconds(records)
+    return max(GAP_FLOOR, GAP_STEPS * step) if step else GAP_FLOOR
 
 
 def dispatch(record, observed, opcode, data, inbox=None):
@@ -430,7 +462,7 @@ async def steerer(cfg, index, record, observed, steering):
         await asyncio.sleep(rng.uniform(0.2, 1.0))
 
 
-async def expect(ws, inbox, task, want, seconds=5):
+async def expect(ws, inbox, task, want, seconds=PATIENCE):
     """Waits for an Error reply (want == "error") or for the server to end the session ("close")."""
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
@@ -506,7 +538,7 @@ async def sim_port_garbage(cfg, kind):
         name = cfg["sim"].encode()
         writer.write(struct.pack("<II", 4, len(name)) + name)
     try:
-        head = await asyncio.wait_for(reader.readexactly(8), 5)
+        head = await asyncio.wait_for(reader.readexactly(8), PATIENCE)
         ok = struct.unpack("<II", head)[0] == 34
     except (asyncio.IncompleteReadError, asyncio.TimeoutError, ConnectionError):
         ok = kind != "name in use"  # closed at once is an answer too, except to a name hijack
@@ -534,7 +566,7 @@ async def malformed(cfg, record, report):
             try:
                 reader, writer = await asyncio.open_connection(cfg["host"], cfg["port"])
                 writer.write(request)
-                line = await asyncio.wait_for(reader.readline(), 5)
+                line = await asyncio.wait_for(reader.readline(), PATIENCE)
                 writer.close()
                 parts = line.split()
                 status = int(parts[1]) if len(parts) > 1 and parts[1].isdigit() else 0
@@ -621,7 +653,7 @@ async def intruder(cfg, record, report):
             ws.send_json(message)
             report["tried"] += 1
             reply = None
-            deadline = time.monotonic() + 5
+            deadline = time.monotonic() + PATIENCE
             while time.monotonic() < deadline and reply is None:
                 try:
                     m = await asyncio.wait_for(inbox.get(), deadline - time.monotonic())
@@ -666,13 +698,16 @@ async def soak(host, port, sim, token, seconds, seed, report_path):
         if isinstance(r, BaseException):
             violations.append(f"a client failed: {type(r).__name__}: {r}")
     long_segments = 0
+    limit = gap_limit(viewers + steerers)
+    step = step_seconds(viewers + steerers)
     for r in viewers + steerers:
         violations += [f"{r.name}: {p}" for p in r.problems]
         for length, gap, frames in r.segments:
-            if length >= GAP_LIMIT:
+            if length >= limit:
                 long_segments += 1
-                if gap > GAP_LIMIT:
-                    violations.append(f"{r.name}: no frame for {gap} s while reading (segment of {length} s, {frames} frames)")
+                if gap > limit:
+                    violations.append(f"{r.name}: no frame for {gap} s while reading (segment of {length} s, {frames} frames; "
+                                      f"limit {limit:.1f} s, a step {step or 0:.3f} s)")
         if r.frames == 0:
             violations.append(f"{r.name}: received no frames at all")
     if long_segments == 0:
@@ -699,14 +734,16 @@ async def soak(host, port, sim, token, seconds, seed, report_path):
     frames = sum(r.frames for r in viewers)
     report = {"seconds": seconds, "seed": seed, "viewer_frames": frames,
               "viewer_sessions": sum(r.sessions for r in viewers), "long_segments": long_segments,
-              "longest_gap": max((g for r in viewers + steerers for length, g, _ in r.segments if length >= GAP_LIMIT), default=0),
+              "longest_gap": max((g for r in viewers + steerers for length, g, _ in r.segments if length >= limit), default=0),
+              "gap_limit": round(limit, 2), "step_seconds": round(step, 4) if step else None,
               "steering": steering, "scene_states": observed.scene_states,
               "backgrounds": sorted(observed.backgrounds), "malformed": bad, "unauthorised": intrusion,
               "viewers": {r.name: r.summary() for r in viewers + steerers}, "violations": violations}
     with open(report_path, "w") as f:
         json.dump(report, f, indent=1)
     print(f"crowd: {seconds:.0f} s, {report['viewer_sessions']} viewer sessions, {frames} frames to viewers, "
-          f"longest gap while reading {report['longest_gap']} s over {long_segments} segments; steering "
+          f"longest gap while reading {report['longest_gap']} s over {long_segments} segments (limit {limit:.1f} s, "
+          f"a step {step or 0:.3f} s); steering "
           f"{steering['acked']}/{steering['sent']} acknowledged, {observed.scene_states} scene states seen; "
           f"{bad['tried']} malformed messages, {len(bad['failures'])} answered wrongly; unauthorised: "
           f"{intrusion['refused']} refused, {intrusion['forbidden']} wrong tokens forbidden", flush=True)
@@ -751,7 +788,8 @@ async def watch(host, port, sim, report_path, seconds, linger, token):
     await ws.close()
     report = {"frames": record.frames, "first_step": steps[0] if steps else None, "last_step": steps[-1] if steps else None,
               "closed": observed.closed, "ended": reason, "segments": record.segments, "problems": record.problems,
-              "backgrounds": sorted(observed.backgrounds)}
+              "backgrounds": sorted(observed.backgrounds), "gap_limit": round(gap_limit([record]), 2),
+              "step_seconds": round(step_seconds([record]) or 0, 3)}
     with open(report_path, "w") as f:
         json.dump(report, f, indent=1)
     return 0
@@ -765,7 +803,7 @@ async def vanish(host, port, sim, count):
         ws = await WebSocket.open(host, port, sim, receive_buffer=4096)
         ws.send_json({"type": "RequestImage", "value": {"format": "png"}})
         r = ws.reader
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + PATIENCE
 
         async def take(n):
             return await asyncio.wait_for(r.readexactly(n), max(0.01, deadline - time.monotonic()))
@@ -803,9 +841,9 @@ async def vanish(host, port, sim, count):
 async def claim(host, sim_port, name):
     reader, writer = await asyncio.open_connection(host, sim_port)
     writer.write(struct.pack("<II", 4, len(name)) + name.encode())
-    head = await asyncio.wait_for(reader.readexactly(8), 5)
+    head = await asyncio.wait_for(reader.readexactly(8), PATIENCE)
     ident, length = struct.unpack("<II", head)
-    body = await asyncio.wait_for(reader.readexactly(length), 5)
+    body = await asyncio.wait_for(reader.readexactly(length), PATIENCE)
     writer.close()
     if ident == 34:
         print(f"claim: refused: {body.decode(errors='replace')}", flush=True)

@@ -36,10 +36,8 @@ run_sim() {
   pids+=($sim_pid)
 }
 state_of() { client list 2> /dev/null | awk -v n="$1" '$1 == n {print $5}'; }
-wait_state() {  # NAME STATE SECONDS
-  for _ in $(seq $(($3 * 10))); do [ "$(state_of "$1")" = "$2" ] && return 0; sleep 0.1; done
-  return 1
-}
+in_state() { [ "$(state_of "$1")" = "$2" ]; }
+wait_state() { wait_for "$patience" in_state "$1" "$2"; }  # NAME STATE
 steps_done() { echo $(( $(wc -l < "$work/diag-$1.csv") - 2 )); }
 stop_sim() {  # MPIRUN_PID: a clean stop, as Ctrl-C
   kill -TERM $(pgrep -P "$1") 2> /dev/null || true
@@ -52,16 +50,19 @@ watch() {  # NAME SECONDS [ARGS]: a well-behaved viewer in the background (sets 
     > "$work/watch-$name.log" 2>&1 &
   watch_pid=$!
   pids+=($watch_pid)
-  for _ in $(seq 100); do grep -q 'first frame' "$work/watch-$name.log" && return 0; sleep 0.1; done
-  fail "the viewer of $name got no frame"
+  wait_for "$patience" grep -q 'first frame' "$work/watch-$name.log" || fail "the viewer of $name got no frame"
 }
 report() { python3 -c "import json, sys; print(json.load(open(sys.argv[1]))$2)" "$work/watch-$1.json"; }
 longest_gap() { report "$1" '["segments"]' | python3 -c "import ast, sys; print(max([g for _, g, _ in ast.literal_eval(sys.stdin.read())] or [99]))"; }
-check_steady() {  # NAME: its viewer kept getting frames (no gap over 5 s)
-  local gap
+# NAME: its viewer kept getting frames: no gap over its limit, the larger of 5 s and 4 of the
+# simulation's steps as measured from the viewer's own frames (crowd.py: a sanitizer or a loaded
+# machine makes steps longer; a viewer the server stalls gets nothing until a TCP timeout, minutes).
+check_steady() {
+  local gap limit
   gap=$(longest_gap "$1")
-  awk "BEGIN {exit !($gap <= 5)}" || fail "the viewer of $1 went $gap s without a frame"
-  echo "$1: $(report "$1" '["frames"]') frames, longest gap $gap s"
+  limit=$(report "$1" '["gap_limit"]')
+  awk "BEGIN {exit !($gap <= $limit)}" || fail "the viewer of $1 went $gap s without a frame (limit $limit s)"
+  echo "$1: $(report "$1" '["frames"]') frames, longest gap $gap s (limit $limit s, a step $(report "$1" '["step_seconds"]') s)"
 }
 
 start_server "$build" "$work" fault-token
@@ -70,19 +71,20 @@ server-restart)
   steps=300
   run_sim restart 4 "$steps" 160 120
   mpirun_pid=$sim_pid
-  wait_state restart running 60 || fail "the simulation never appeared in the server's list"
+  wait_state restart running || fail "the simulation never appeared in the server's list"
   client --sim restart send BackgroundColor 0.3 0.6 0.9 > /dev/null || fail "steering failed before the restart"
   watch restart 60
   first_watch=$watch_pid
-  for _ in $(seq 600); do [ "$(steps_done restart)" -ge $((steps / 8)) ] && break; sleep 0.1; done
+  reached() { [ "$(steps_done restart)" -ge "$1" ]; }
+  wait_for "$patience" reached $((steps / 8)) || fail "the simulation did not get to step $((steps / 8))"
   kill -KILL "$server_pid"
   wait "$server_pid" 2> /dev/null || true
   at_kill=$(steps_done restart)
-  sleep 2
+  sleep 2  # the server stays away a while (not a bound)
+  wait_for "$patience" reached $((at_kill + 1)) || fail "the simulation stopped stepping while the server was away (at step $at_kill)"
   while_away=$(steps_done restart)
-  [ "$while_away" -gt "$at_kill" ] || fail "the simulation stopped stepping while the server was away ($at_kill -> $while_away)"
   launch_server "$sim_port" "$http_port"
-  wait_state restart running 15 || fail "the simulation did not reconnect to the restarted server (step $(steps_done restart) of $steps)"
+  wait_state restart running || fail "the simulation did not reconnect to the restarted server (step $(steps_done restart) of $steps)"
   at_reconnect=$(steps_done restart)
   [ "$at_reconnect" -lt "$steps" ] || fail "the run ended before it reconnected; give it more steps"
   wait "$first_watch" || true
@@ -102,7 +104,7 @@ EOF
   [ "$after" != None ] && [ "$after" -ge "$at_kill" ] || fail "the restarted server streamed no new frames (first step $after, killed at $at_kill)"
   report restart '["backgrounds"]' | grep -q '0.3, 0.6, 0.9' || fail "the steering state did not come back with the reconnection: $(report restart '["backgrounds"]')"
   [ "$(report restart '["closed"]')" != "[]" ] || fail "the viewer of the restarted server was not told that the run ended"
-  wait_state restart finished 5 || fail "the restarted server does not list the run as finished: $(client list)"
+  wait_state restart finished || fail "the restarted server does not list the run as finished: $(client list)"
   echo "PASS: killed at step $at_kill, stepped on to $while_away while away, reconnected by step $at_reconnect, all $steps steps in the diagnostics, frames from step $after on from the new server"
   ;;
 rank-killed)
@@ -110,7 +112,7 @@ rank-killed)
   steady_pid=$sim_pid
   run_sim doomed 4 100000 160 120
   doomed_pid=$sim_pid
-  wait_state steady running 60 && wait_state doomed running 60 || fail "the simulations never appeared: $(client list)"
+  wait_state steady running && wait_state doomed running || fail "the simulations never appeared: $(client list)"
   watch doomed 60
   doomed_watch=$watch_pid
   watch steady 12
@@ -120,25 +122,27 @@ rank-killed)
     tr '\0' '\n' < /proc/$p/environ | grep -qx 'OMPI_COMM_WORLD_RANK=2' && victim=$p
   done
   [ -n "$victim" ] || fail "no rank 2 among the processes of mpirun $doomed_pid"
-  sleep 1
+  sleep 1  # the viewers watch a while first (pacing, not a bound)
   kill -KILL "$victim"
   killed_at=$(date +%s.%N)
   wait "$doomed_pid" && fail "mpirun reported success after a rank was killed"
-  wait_state doomed lost 15 || fail "the server does not list the simulation as lost: $(client list)"
+  wait_state doomed lost || fail "the server does not list the simulation as lost: $(client list)"
   wait "$doomed_watch" || true
   told=$(report doomed '["closed"]')
   [ "$told" != "[]" ] || fail "the viewer of the killed simulation was not told (Closed): $(cat "$work/watch-doomed.log")"
   # The other simulation is still served: it steps on, its viewer kept getting frames, a new one gets one.
-  before=$(client list | awk '$1 == "steady" {print $4}')
-  sleep 2
-  after=$(client list | awk '$1 == "steady" {print $4}')
-  [ "$(state_of steady)" = running ] && [ "$after" -gt "$before" ] || fail "the other simulation is not served ($before -> $after, $(state_of steady))"
+  step_of() { client list | awk -v n="$1" '$1 == n {print $4}'; }
+  before=$(step_of steady)
+  steps_on() { [ "$(step_of steady)" -gt "$before" ]; }
+  wait_for "$patience" steps_on || fail "the other simulation is not served (at step $before, $(state_of steady))"
+  after=$(step_of steady)
+  [ "$(state_of steady)" = running ] || fail "the other simulation is not listed as running: $(client list)"
   client --sim steady save --frames 2 --out "$work/steady-frames" > /dev/null || fail "no frames of the other simulation after the kill"
   client --sim steady send BackgroundColor 0.1 0.2 0.3 > /dev/null || fail "the other simulation cannot be steered after the kill"
   wait "$steady_watch" || true
   check_steady steady
   stop_sim "$steady_pid"
-  wait_state steady finished 10 || fail "the other simulation is not listed as finished after its clean stop: $(client list)"
+  wait_state steady finished || fail "the other simulation is not listed as finished after its clean stop: $(client list)"
   echo "PASS: rank 2 of 4 killed; listed as lost and its viewer told: $told; the other simulation stepped $before -> $after and was served"
   ;;
 client-vanishes)
@@ -147,7 +151,7 @@ client-vanishes)
   echo '{"step": 2, "sources": [{"name": "J_magnitude", "transfer_function": {"colormap": "viridis", "opacity": 0.6}}]}' > "$work/noisy.json"
   scenario=thermal run_sim big 2 100000 640 480 --insitu.scene "$work/noisy.json"
   big_pid=$sim_pid
-  wait_state big running 60 || fail "the simulation never appeared"
+  wait_state big running || fail "the simulation never appeared"
   files_before=$(ls /proc/$server_pid/fd | wc -l)
   watch big 12
   steady_watch=$watch_pid
@@ -159,7 +163,7 @@ client-vanishes)
   pids+=($flap_pid)
   for i in $(seq 5); do
     client --sim big send Weighting "0.$i" > /dev/null || fail "a steering message failed while clients vanished"
-    sleep 1
+    sleep 1  # steering spread over the vanishing (pacing, not a bound)
   done
   wait "$vanish_pid" || fail "the vanishing client failed: $(tail -3 "$work/vanish.log")"
   size=$(sed -n 's/.*frame of \([0-9]*\) bytes.*/\1/p' "$work/vanish.log")
@@ -170,11 +174,12 @@ client-vanishes)
   client --sim big save --frames 1 --out "$work/after" > /dev/null || fail "no frame after the vanishing clients"
   wait "$steady_watch" || true
   check_steady big
-  for _ in $(seq 50); do [ "$(ls /proc/$server_pid/fd | wc -l)" -le "$files_before" ] && break; sleep 0.1; done
+  files_back() { [ "$(ls /proc/$server_pid/fd | wc -l)" -le "$files_before" ]; }
+  wait_for "$patience" files_back || true
   files=$(ls /proc/$server_pid/fd | wc -l)
   [ "$files" -le "$files_before" ] || fail "the server holds $files files, $files_before before the clients came"
   stop_sim "$big_pid"
-  wait_state big finished 10 || fail "the run is not listed as finished: $(client list)"
+  wait_state big finished || fail "the run is not listed as finished: $(client list)"
   echo "PASS: $(tail -1 "$work/vanish.log"); $(grep -c 'opened and dropped' "$work/flap.log") stream frames cut; the server, a steady viewer and steering carried on"
   ;;
 *)

@@ -9,8 +9,9 @@
 # time and per second of the ranks' CPU time alike (soak_monitor.py; measured twice when the first
 # says so, and both must); the server's memory grows by more than 64 MiB over its size before the
 # clients, or by more than 8 MiB from the first loaded phases to the last; a viewer that reads goes
-# 5 s without a frame, gets a malformed frame or a step that goes back; a malformed message is not
-# answered as docs/PROTOCOL.md says; a steering message without the right token is applied (the
+# without a frame longer than the larger of 5 s and 4 of the simulation's steps (crowd.py), gets a
+# malformed frame or a step that goes back; a malformed message is not answered as docs/PROTOCOL.md
+# says; a steering message without the right token is applied (the
 # steering state every viewer sees, and every rank's trace of applied messages); or, after the run
 # ends, the server does not list it as finished, tell its viewer, close its connection and give back
 # every file it held, or keeps its name from a new run.
@@ -70,8 +71,8 @@ echo '{"sources": [{"transfer_function": {"colormap": "viridis", "opacity": 0.2}
   --insitu.trace "$work/trace" --insitu.scene "$work/scene.json" > "$work/sim.log" 2>&1 &
 sim_pid=$!
 pids+=($sim_pid)
-for _ in $(seq 300); do client list 2> /dev/null | grep -q '^soak .*running' && break; sleep 0.2; done
-client list | grep -q '^soak .*running' || fail "the simulation never appeared in the server's list"
+running() { client list 2> /dev/null | grep -q '^soak .*running'; }
+wait_for "$patience" running || fail "the simulation never appeared in the server's list"
 "${other_pin[@]}" python3 "$here/soak_monitor.py" watch "$work/diag.csv" "$server_pid" "$sim_pid" "$work/timeline.txt" &
 pids+=($!)
 
@@ -122,21 +123,21 @@ for p in "${ballast[@]}"; do kill "$p"; done
 "${other_pin[@]}" python3 "$here/crowd.py" watch 127.0.0.1 "$http_port" soak "$work/watch.json" 60 --linger 4 > "$work/watch.log" 2>&1 &
 watcher=$!
 pids+=($watcher)
-for _ in $(seq 100); do grep -q 'first frame' "$work/watch.log" && break; sleep 0.1; done
-grep -q 'first frame' "$work/watch.log" || fail "the final viewer got no frame"
+wait_for "$patience" grep -q 'first frame' "$work/watch.log" || fail "the final viewer got no frame"
 # A clean stop (as Ctrl-C): every rank agrees on it at the next step and the plugin says goodbye.
 kill -TERM $(pgrep -P "$sim_pid") 2> /dev/null || true
 wait "$sim_pid" || fail "the simulation did not end cleanly (status $?)"
 steps=$(( $(wc -l < "$work/diag.csv") - 2 ))
-for _ in $(seq 50); do grep -q 'Closed' "$work/watch.log" && break; sleep 0.1; done
-grep -q 'Closed' "$work/watch.log" || fail "the viewer was not told that the run ended"
+wait_for "$patience" grep -q 'Closed' "$work/watch.log" || fail "the viewer was not told that the run ended"
 client list | grep -q '^soak .*finished' || fail "the server does not list the run as finished: $(client list)"
 # While the viewer still holds its session: the simulation's connection is closed on the server's side.
 sim_port_hex=$(printf '%04X' "$sim_port")
-established=$(awk -v p=":$sim_port_hex" '$2 ~ p"$" && $4 == "01"' /proc/net/tcp /proc/net/tcp6 2> /dev/null | wc -l)
-[ "$established" = 0 ] || fail "$established connections to the simulation port are still open after the run ended"
+established() { awk -v p=":$sim_port_hex" '$2 ~ p"$" && $4 == "01"' /proc/net/tcp /proc/net/tcp6 2> /dev/null | wc -l; }
+none_established() { [ "$(established)" = 0 ]; }
+wait_for "$patience" none_established || fail "$(established) connections to the simulation port are still open after the run ended"
 wait "$watcher" || true
-for _ in $(seq 50); do [ "$(ls /proc/$server_pid/fd | wc -l)" -le "$files_before" ] && break; sleep 0.1; done
+files_back() { [ "$(ls /proc/$server_pid/fd | wc -l)" -le "$files_before" ]; }
+wait_for "$patience" files_back || true
 files_after=$(ls /proc/$server_pid/fd | wc -l)
 [ "$files_after" -le "$files_before" ] || fail "the server holds $files_after files after the run, $files_before before it"
 # Its name is free at once for a new run.

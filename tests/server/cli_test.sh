@@ -13,6 +13,17 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; exit 1; }
+# What must come (the server's ports, the simulation in the list) is waited for up to 60 s of wall
+# time: a cut-off for what never comes, not a speed bound.
+wait_for() {  # SECONDS COMMAND...
+  local end=$((SECONDS + $1))
+  shift
+  until "$@"; do
+    [ "$SECONDS" -lt "$end" ] || return 1
+    sleep 0.1
+  done
+}
+listed() { "$client" --server "$url" list | grep -q '^clisim '; }
 
 "$server" --help > "$work/help" && grep -q -- "--sim-port" "$work/help" || fail "server --help"
 "$client" --help > "$work/help" && grep -q "latency" "$work/help" || fail "client --help"
@@ -23,7 +34,7 @@ if "$client" --server http://127.0.0.1:1 2> "$work/err"; then fail "client witho
 
 "$server" --sim-port 0 --http-port 0 --token clitoken > "$work/out" 2> "$work/log" &
 server_pid=$!
-for _ in $(seq 100); do grep -q '^url ' "$work/out" && break; sleep 0.05; done
+wait_for 60 grep -q '^url ' "$work/out" || true
 sim_port=$(awk '$1 == "sim-port" {print $2}' "$work/out")
 http_port=$(awk '$1 == "http-port" {print $2}' "$work/out")
 grep -q '^token clitoken$' "$work/out" || fail "token line"
@@ -33,7 +44,7 @@ url=http://127.0.0.1:$http_port
 "$sim" --scenario lwfa -g 8 64 8 -s 1000000 --quiet --output "$work" --insitu.period 1 \
   --insitu.serverport "$sim_port" --insitu.name clisim --insitu.imagewidth 96 --insitu.imageheight 64 &
 sim_pid=$!
-for _ in $(seq 300); do "$client" --server "$url" list | grep -q '^clisim ' && break; sleep 0.1; done
+wait_for 60 listed || true
 "$client" --server "$url" list | grep -q '^clisim 96x64 step [0-9]* running' || fail "list"
 
 "$client" --server "$url" --token clitoken --sim clisim send CameraPosition 1 2 3 | grep -q '^ack [0-9]' || fail "send CameraPosition"

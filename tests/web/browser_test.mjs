@@ -81,7 +81,9 @@ const check = (condition, what) => {
   say(`ok: ${what}`);
 };
 
-/** Polls fn() (in Node) until it returns a truthy value; returns it, or throws naming `what`. */
+/** Polls fn() (in Node) until it returns a truthy value; returns it, or throws naming `what`. The
+ * timeouts here are cut-offs for what never comes, not speed bounds: a passing run never waits one
+ * out (what is waited for comes within a second or two, a sanitizer or a CPU hog beside it included). */
 async function until(what, fn, timeoutMs = 20000, everyMs = 100) {
   const end = Date.now() + timeoutMs;
   let last;
@@ -208,8 +210,11 @@ async function run() {
     await until("the Play button", async () => (await page.textContent("#pause")).trim() === "Play");
     await until("the second client to see the pause", () => iris(viewer, "s.simState.paused === true"), 20000);
     check(true, "pause reached the simulation and both clients show it");
-    await page.waitForTimeout(1000);  // frames of steps before the pause may still be on their way
-    const pausedStep = await iris(page, "s.frame.step");
+    // The step it paused at, as the simulation says; then a frame of that step (frames of the steps
+    // before may still be on their way, however long a loaded machine takes: waited for, not slept).
+    const pausedStep = await iris(page, "s.simState.step");
+    check(typeof pausedStep === "number", `SimState carries the paused step (${pausedStep})`);
+    await until(`a frame of the paused step ${pausedStep}`, async () => (await iris(page, "s.frame && s.frame.step")) === pausedStep);
     await screenshot(page, "paused");
 
     // 5. Orbit with the left mouse button: a different frame, and the relayed camera moved.
@@ -252,7 +257,7 @@ async function run() {
     await screenshot(viewer, "viewer-colormap");
 
     // 7. While paused the time step stayed put (frames came, for the camera and the colours).
-    await page.waitForTimeout(1500);
+    await page.waitForTimeout(1500);  // a window in which the step must not move (not a bound)
     const stillStep = await iris(page, "s.frame.step");
     check(stillStep === pausedStep, `the time step stopped while paused (${pausedStep} → ${stillStep})`);
     check((await shownStep(page)) === pausedStep, "the read-out shows the paused step");

@@ -2,8 +2,8 @@
 # Faults on loopback, with the real server, iris-sim under mpirun and clients (crowd.py, iris-client):
 #   server-restart   the server is killed (SIGKILL) mid-run and started again on the same ports: the
 #                    simulation goes on while it is away, reconnects, brings its steering state back,
-#                    the new server streams its frames again, and the run completes every step (its
-#                    diagnostics have a row for each) and is listed as finished.
+#                    the new server streams its frames again, and after a clean stop every step is in
+#                    its diagnostics (a row for each) and the run is listed as finished.
 #   rank-killed      one rank of one of two simulations is killed: the server lists that one as lost,
 #                    tells its viewer (Closed), and goes on serving the other one.
 #   client-vanishes  clients reset or close their connection while a large frame (a requested PNG, or
@@ -46,6 +46,7 @@ stop_sim() {  # MPIRUN_PID: a clean stop, as Ctrl-C
 watch() {  # NAME SECONDS [ARGS]: a well-behaved viewer in the background (sets watch_pid)
   local name=$1 seconds=$2
   shift 2
+  rm -f "$work/watch-$name.log"  # an earlier viewer's 'first frame' must not pass for this one's
   python3 "$here/crowd.py" watch 127.0.0.1 "$http_port" "$name" "$work/watch-$name.json" "$seconds" "$@" \
     > "$work/watch-$name.log" 2>&1 &
   watch_pid=$!
@@ -68,15 +69,16 @@ check_steady() {
 start_server "$build" "$work" fault-token
 case "$fault" in
 server-restart)
-  steps=300
-  run_sim restart 4 "$steps" 160 120
+  # A run without end, stopped cleanly (as Ctrl-C) once the new server streams it: how fast the
+  # machine steps decides nothing (a fixed step count could end before the reconnection).
+  run_sim restart 4 1000000 160 120
   mpirun_pid=$sim_pid
   wait_state restart running || fail "the simulation never appeared in the server's list"
   client --sim restart send BackgroundColor 0.3 0.6 0.9 > /dev/null || fail "steering failed before the restart"
   watch restart 60
   first_watch=$watch_pid
   reached() { [ "$(steps_done restart)" -ge "$1" ]; }
-  wait_for "$patience" reached $((steps / 8)) || fail "the simulation did not get to step $((steps / 8))"
+  wait_for "$patience" reached 30 || fail "the simulation did not get to step 30"
   kill -KILL "$server_pid"
   wait "$server_pid" 2> /dev/null || true
   at_kill=$(steps_done restart)
@@ -84,13 +86,15 @@ server-restart)
   wait_for "$patience" reached $((at_kill + 1)) || fail "the simulation stopped stepping while the server was away (at step $at_kill)"
   while_away=$(steps_done restart)
   launch_server "$sim_port" "$http_port"
-  wait_state restart running || fail "the simulation did not reconnect to the restarted server (step $(steps_done restart) of $steps)"
+  wait_state restart running || fail "the simulation did not reconnect to the restarted server (at step $(steps_done restart))"
   at_reconnect=$(steps_done restart)
-  [ "$at_reconnect" -lt "$steps" ] || fail "the run ended before it reconnected; give it more steps"
   wait "$first_watch" || true
   watch restart 120
-  wait "$mpirun_pid" || fail "the simulation failed after the restart"
+  # The new server streams: the viewer's first frame is in. Some more steps, then the clean stop.
+  wait_for "$patience" reached $((at_reconnect + 10)) || fail "the simulation stopped stepping after the reconnection"
+  stop_sim "$mpirun_pid"
   wait "$watch_pid" || true
+  steps=$(steps_done restart)
   # Every step is in the diagnostics, once and in order.
   python3 - "$work/diag-restart.csv" "$steps" << 'EOF' || fail "the diagnostics are incomplete"
 import sys

@@ -27,7 +27,8 @@ cleanup() {
 trap cleanup EXIT
 launch_server() {
   local log=$server_work/server.log
-  [ -f "$log" ] && cat "$log" >> "$server_work/server.log.old"
+  # The old log goes first: its port lines must not pass for the new server's.
+  if [ -f "$log" ]; then cat "$log" >> "$server_work/server.log.old" && rm -f "$log"; fi
   "${server_prefix[@]}" "$server_build/apps/iris-server" --sim-port "$1" --http-port "$2" --token "$client_token" > "$log" 2>&1 &
   server_pid=$!
   pids+=($server_pid)

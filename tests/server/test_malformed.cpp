@@ -200,7 +200,8 @@ TEST_F(Malformed, HttpRequests) {
 }
 
 TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
-    // Large frames (about 3 MB each) from a raw simulation peer as fast as the server takes them.
+    // Large frames (noise at quality 100: about 8 MB each) from a raw simulation peer as fast as the
+    // server takes them.
     int w = 1600, h = 1200;
     std::vector<uint8_t> noise(size_t(w) * h * 3);
     std::mt19937 random(3);
@@ -236,10 +237,16 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
     size_t before = resident_bytes();
     size_t peak = before;
     size_t half = 0;
-    // At least 120 frames, and on until the good viewer has had 11 of them (at most 600): whether
-    // others are served is counted in frames while the stalled client reads nothing, not in seconds.
+    // At least 120 frames for the memory checks (20 under ThreadSanitizer, where they are off), and
+    // on until the good viewer has had 11 of them (at most 600): whether others are served is
+    // counted in frames while the stalled client reads nothing, not in seconds.
+#ifdef __SANITIZE_THREAD__
+    const int at_least = 20;
+#else
+    const int at_least = 120;
+#endif
     int sent = 0;
-    for (; sent < 120 || (good_frames.load() <= 10 && sent < 600); ++sent) {
+    for (; sent < at_least || (good_frames.load() <= 10 && sent < 600); ++sent) {
         // A server that stopped reading the simulation (waiting on the stalled client) would never
         // take another byte: a write making no progress within the patience is that, not slowness.
         if (!sim.send_bytes_progressing(frame)) {
@@ -250,13 +257,15 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
         if (sent == 59) half = peak;
         std::this_thread::sleep_for(2ms);
     }
+    if (sent <= 59) half = peak;  // fewer than 60 frames (ThreadSanitizer)
     std::this_thread::sleep_for(300ms);  // not a bound: the last frames on their way to the good viewer
     done = true;
     good_reader.join();
-    // 120 frames are 360 MB; the stalled client may hold a frame or two of them, never the stream.
-    std::printf("resident memory grew by %.1f MB over the first 60 frames of %.1f MB past a stalled client, %.1f MB over the next %d; "
+    // 120 frames are 950 MB; the stalled client may hold a frame or two of them, never the stream.
+    std::printf("resident memory grew by %.1f MB over the first %d frames of %.1f MB past a stalled client, %.1f MB over the next %d; "
                 "the good viewer got %d frames\n",
-                (half - before) / 1e6, frame.size() / 1e6, (peak - half) / 1e6, sent - 60, good_frames.load());
+                (half - before) / 1e6, std::min(sent, 60), frame.size() / 1e6, (peak - half) / 1e6, std::max(sent - 60, 0),
+                good_frames.load());
 #ifndef __SANITIZE_THREAD__  // ThreadSanitizer's shadow memory grows with every byte touched
     // A few frames in flight (decoder, latest, each client's slot and write) and allocator slack,
     // then flat: the stream itself (950 MB) is never held.

@@ -1,3 +1,8 @@
+# TIMEOUT (here and in the folders below; ctest --timeout in scripts/test.sh for the rest) is a
+# cut-off for a hung test, not a speed bound: 300 s and more, several times what any test takes
+# under a sanitizer beside a CPU hog on two cores. No test asserts that something is fast: waits for
+# what must happen have a patience (tests/server/patience.h, tests/e2e/server.sh), and where time is
+# the property it is a ratio to a baseline of the same run (slow_viewers, soak, the viewers' gaps).
 file(GLOB unit_tests CONFIGURE_DEPENDS unit/*.cpp)
 add_executable(iris_tests test_main.cpp ${unit_tests} gpu/test_gpu_matches_cpu.cpp)
 target_include_directories(iris_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -71,5 +76,15 @@ add_test(NAME sim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim/iris_sim_cli.sh $<
 set_tests_properties(sim_cli PROPERTIES LABELS "cpu;sim" ENVIRONMENT "OMP_NUM_THREADS=1;${iris_mpi_env}")
 add_subdirectory(io)
 add_test(NAME sim_openpmd COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim/openpmd_output.sh $<TARGET_FILE:iris-sim> ${MPIEXEC_EXECUTABLE})
-set_tests_properties(sim_openpmd PROPERTIES LABELS "cpu;mpi;sim" TIMEOUT 120 SKIP_RETURN_CODE 77
+set_tests_properties(sim_openpmd PROPERTIES LABELS "cpu;mpi;sim" TIMEOUT 300 SKIP_RETURN_CODE 77
   ENVIRONMENT "OMP_NUM_THREADS=1;${iris_mpi_env}")
+
+# Scheduling under ctest -j (a fresh clone has no measured costs yet): the longest tests first, so
+# that the last minutes do not leave a core idle behind one of them; the two that run alone
+# (RUN_SERIAL: soak, browser_client, costs set where they are defined) go first of all, when
+# nothing else is running that they would have to wait for. COST is a rough share of seconds on two
+# cores; it orders, it bounds nothing.
+set_tests_properties(sim_langmuir PROPERTIES COST 50)
+set_tests_properties(sim_vacuum sim_mpi_8 PROPERTIES COST 40)
+set_tests_properties(sim_khi PROPERTIES COST 36)
+set_tests_properties(sim_weibel PROPERTIES COST 30)

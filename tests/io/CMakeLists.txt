@@ -6,12 +6,12 @@ add_executable(iris_io_tests test_openpmd.cpp)
 target_link_libraries(iris_io_tests PRIVATE iris_io HDF5::HDF5 GTest::gtest)
 foreach(ranks 1 4)
   add_test(NAME openpmd_${ranks} COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np ${ranks} $<TARGET_FILE:iris_io_tests>)
-  set_tests_properties(openpmd_${ranks} PROPERTIES LABELS "cpu;mpi" TIMEOUT 120 ENVIRONMENT "${iris_io_mpi_environment}")
+  set_tests_properties(openpmd_${ranks} PROPERTIES LABELS "cpu;mpi" TIMEOUT 300 ENVIRONMENT "${iris_io_mpi_environment}")
 endforeach()
 
 add_executable(iris_openpmd_sample write_sample.cpp)
 target_link_libraries(iris_openpmd_sample PRIVATE iris_io)
 add_test(NAME openpmd_h5py
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_openpmd_h5py.sh $<TARGET_FILE:iris_openpmd_sample> ${MPIEXEC_EXECUTABLE})
-set_tests_properties(openpmd_h5py PROPERTIES LABELS "cpu;mpi" TIMEOUT 120 SKIP_RETURN_CODE 77
+set_tests_properties(openpmd_h5py PROPERTIES LABELS "cpu;mpi" TIMEOUT 300 SKIP_RETURN_CODE 77
   ENVIRONMENT "${iris_io_mpi_environment}")

@@ -13,7 +13,7 @@ function(iris_add_browser_test)
              COMMAND sh -c "echo 'browser test skipped: iris-server or iris-sim is not built'; exit 77")
   endif()
   set_tests_properties(browser_client PROPERTIES LABELS "cpu;web;mpi" SKIP_RETURN_CODE 77 TIMEOUT 600
-    RUN_SERIAL TRUE)
+    RUN_SERIAL TRUE COST 900)  # run alone, and first (tests/CMakeLists.txt: COST)
 endfunction()
 cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL iris_add_browser_test)
 

@@ -45,8 +45,11 @@ private:
     void receive_info();
 
     Settings settings_;
-    Registry registry_;
+    // Before the registry: its simulations hold sockets and timers of io_, and members go in the
+    // reverse order (with io_ first, a simulation still listed at shutdown outlived its timers'
+    // service: ThreadSanitizer reported the use after free beside a CPU hog).
     boost::asio::io_context io_;
+    Registry registry_;
     boost::asio::ip::tcp::acceptor sim_acceptor_, http_acceptor_;
     boost::asio::ip::udp::socket info_socket_;
     boost::asio::strand<boost::asio::io_context::executor_type> listen_strand_;  // acceptors, UDP socket

@@ -230,7 +230,7 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
         auto good = viewer("heavy");
         good_ready = good->receive_type("Simulation", kPatience).has_value();
         while (!done.load())
-            if (auto in = good->receive(100ms); in && !in->text) ++good_frames;
+            if (auto in = good->receive(100ms); in && !in->text) ++good_frames;  // 100 ms: how often it looks at done
     });
     ASSERT_TRUE(eventually([&] { return good_ready.load(); }));
 

@@ -317,7 +317,7 @@ TEST_F(Server, SimLinkReconnectsToARestartedServer) {
     s.sim_port = port;
     server.reset();  // killed mid-run
     start(s);
-    EXPECT_TRUE(eventually([&] { return listed("survivor"); }, 10s));
+    EXPECT_TRUE(eventually([&] { return listed("survivor"); }));
     EXPECT_GE(sim.link().connections(), 2u);
     auto v = viewer("survivor");
     EXPECT_TRUE(v->receive_frame(kPatience).has_value());
@@ -389,5 +389,7 @@ TEST_F(Server, VanishingClientsLeaveTheOthersServed) {
     EXPECT_TRUE(eventually([&] { return list()[0]["viewers"] == 1; }));
     std::printf("the link sent %llu frames and dropped %llu\n", (unsigned long long)sim.link().frames_sent(),
                 (unsigned long long)sim.link().frames_dropped());
-    EXPECT_LT(sim.link().frames_dropped(), 10u);  // the simulation never waited on any of them
+    // A count, not a time: a server that stopped reading the simulation (waiting on a vanished
+    // client) would leave its link dropping every frame from then on.
+    EXPECT_LT(sim.link().frames_dropped(), 10u);
 }

@@ -82,9 +82,18 @@ set_tests_properties(sim_openpmd PROPERTIES LABELS "cpu;mpi;sim" TIMEOUT 300 SKI
 # Scheduling under ctest -j (a fresh clone has no measured costs yet): the longest tests first, so
 # that the last minutes do not leave a core idle behind one of them; the two that run alone
 # (RUN_SERIAL: soak, browser_client, costs set where they are defined) go first of all, when
-# nothing else is running that they would have to wait for. COST is a rough share of seconds on two
-# cores; it orders, it bounds nothing.
-set_tests_properties(sim_langmuir PROPERTIES COST 50)
-set_tests_properties(sim_vacuum sim_mpi_8 PROPERTIES COST 40)
-set_tests_properties(sim_khi PROPERTIES COST 36)
-set_tests_properties(sim_weibel PROPERTIES COST 30)
+# nothing else is running that they would have to wait for. COST: the seconds each took in one
+# scripts/test.sh on the loaded 2-core machine (2026-12-18, ctest -j3, a CPU hog beside it); it
+# orders, it bounds nothing.
+set_tests_properties(sim_weibel PROPERTIES COST 400)
+set_tests_properties(unit PROPERTIES COST 280)
+set_tests_properties(mpi_composite_2 PROPERTIES COST 240)
+set_tests_properties(sim_khi mpi_composite_4 PROPERTIES COST 230)
+set_tests_properties(sim_mpi_8 PROPERTIES COST 200)
+set_tests_properties(sim_vacuum PROPERTIES COST 175)
+set_tests_properties(mpi_composite_5 PROPERTIES COST 160)
+set_tests_properties(sim_langmuir mpi_composite_8 PROPERTIES COST 130)
+set_tests_properties(mpi_composite_6 PROPERTIES COST 90)
+set_tests_properties(mpi_composite_3 PROPERTIES COST 75)
+set_tests_properties(sim_thermal mpi_composite_1 PROPERTIES COST 55)
+set_tests_properties(sim_cli PROPERTIES COST 32)

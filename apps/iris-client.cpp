@@ -133,9 +133,9 @@ Options parse(int argc, char** argv) {
     return o;
 }
 
-int list(const std::string& host, uint16_t port) {
+int list(const std::string& host, uint16_t port, const std::string& token) {
     int status = 0;
-    std::string body = iris::server::http_get(host, port, "/api/simulations", &status);
+    std::string body = iris::server::http_get(host, port, "/api/simulations", &status, token);
     if (status != 200) throw Error("GET /api/simulations: HTTP " + std::to_string(status));
     json all = json::parse(body, nullptr, false);
     if (!all.is_array()) throw Error("GET /api/simulations: not a JSON list");
@@ -521,7 +521,7 @@ int main(int argc, char** argv) {
         std::string host;
         uint16_t port = 0;
         iris::server::parse_server_url(o.server, host, port);
-        if (o.command == "list") return list(host, port);
+        if (o.command == "list") return list(host, port, o.token);
         json message;
         if (o.command == "send") message = message_for(o.values);
         iris::server::ViewerClient client(host, port, o.sim, o.token);

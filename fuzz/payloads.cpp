@@ -67,6 +67,7 @@ bool decode_and_encode(const Message& m) {
         case M::TransferFunctionA:
         case M::TransferFunctionB: require(make_table(m.id, decode_table(m)).payload == m.payload, "a table encodes back"); break;
         case M::VisListLength: require(make_count(decode_count(m)).payload == m.payload, "a count encodes back"); break;
+        case M::Authenticate: require(make_authenticate(decode_authenticate(m)).payload == m.payload, "Authenticate encodes back"); break;
         case M::SceneUpdate:
         case M::SceneState: {
             json doc = decode_json(m);
@@ -152,7 +153,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             std::string echo = scene_to_json(scene);
             require(scene_to_json(parse_scene(echo)) == echo, "a SceneState echoes the same");
         }
-        json j = message_to_json(m);  // a valid message always has its JSON form
+        if (m.id == MessageId::Authenticate) continue;  // the secret has no JSON form: it never reaches a browser
+        json j = message_to_json(m);  // every other valid message has its JSON form
         if (m.id == MessageId::Image) continue;
         // What the server sends a browser is text it can parse back, and it converts to the same message.
         Message back = message_from_json(parse_json_object(j.dump(), "message"));

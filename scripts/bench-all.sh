@@ -121,7 +121,8 @@ limited() {
 # The server for the parts that stream frames; ports and the token in the part's log folder.
 server_pid=""
 start_server() {
-  "$build/apps/iris-server" --sim-port 0 --http-port 0 --token bench > "$out/logs/$1-server.log" 2>&1 &
+  sim_token_file=$out/logs/$1-sim-token
+  "$build/apps/iris-server" --sim-port 0 --http-port 0 --token bench --sim-token-file "$sim_token_file" > "$out/logs/$1-server.log" 2>&1 &
   server_pid=$!
   for _ in $(seq 100); do grep -q '^http-port' "$out/logs/$1-server.log" && break; sleep 0.1; done
   sim_port=$(awk '/^sim-port/ {print $2}' "$out/logs/$1-server.log")
@@ -139,6 +140,7 @@ client() { "$build/apps/iris-client" --server "http://127.0.0.1:$http_port" --to
 sim_command() {
   sim=(timeout --signal=TERM --kill-after=10 "$(capped "$1")" "${mpi[@]}" -np "$2" "${rank[@]}" "$build/apps/iris-sim"
        --scenario lwfa -d 1 "$2" 1 -g "$3" "$4" "$5" "${backend[@]}" --progress 1000 --insitu.serverport "$sim_port"
+       --insitu.tokenfile "$sim_token_file"
        --insitu.imagewidth "$6" --insitu.imageheight "$7")
 }
 

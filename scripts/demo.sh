@@ -29,11 +29,13 @@ stop() {
 }
 trap stop INT TERM EXIT
 
-build/apps/iris-server --sim-port "$sim_port" --http-port "$http_port" --token "$token" &
+output=${IRIS_OUTPUT:-demo-output}
+mkdir -p "$output"  # the simulation's secret (made by the server, mode 0600) is kept beside its output
+build/apps/iris-server --sim-port "$sim_port" --http-port "$http_port" --token "$token" --sim-token-file "$output/sim-token" &
 pids+=($!)
 sleep 0.5
 mpirun --oversubscribe --bind-to none -np "$ranks" build/apps/iris-sim "${sim_args[@]}" -s 1000000 \
-  --progress 10 --output "${IRIS_OUTPUT:-demo-output}" --insitu.serverport "$sim_port" --insitu.name lwfa &
+  --progress 10 --output "$output" --insitu.serverport "$sim_port" --insitu.tokenfile "$output/sim-token" --insitu.name lwfa &
 pids+=($!)
 echo
 echo "Iris is running: open http://127.0.0.1:$http_port/?token=$token  (Ctrl-C stops)"

@@ -91,7 +91,7 @@ run)
       echo "== frames"
       mkdir -p "$logs/frames"
       b=.gpu/build/apps
-      "$b/iris-server" --sim-port 0 --http-port 0 --token gpu-frames > "$logs/frames/server.log" 2>&1 &
+      "$b/iris-server" --sim-port 0 --http-port 0 --token gpu-frames --sim-token-file "$logs/frames/sim-token" > "$logs/frames/server.log" 2>&1 &
       server=$!
       for _ in $(seq 100); do grep -q "^http-port" "$logs/frames/server.log" && break; sleep 0.1; done
       sim_port=$(awk '$1 == "sim-port" { print $2 }' "$logs/frames/server.log")
@@ -103,7 +103,7 @@ run)
       for run in demo bubble; do
         if [ $run = demo ]; then args=("${demo[@]}" -s 700); at="150 300 450 650"; else args=("${bubble[@]}" -s 800); at="300 500 700 790"; fi
         "$b/iris-sim" "${args[@]}" --progress 5 --output "$logs/frames/$run-output" --insitu.serverport "$sim_port" \
-          --insitu.name $run > "$logs/frames/$run.log" 2>&1 &
+          --insitu.tokenfile "$logs/frames/sim-token" --insitu.name $run > "$logs/frames/$run.log" 2>&1 &
         sim=$!
         for step in $at; do
           while kill -0 $sim 2> /dev/null; do

@@ -27,10 +27,10 @@ find_package(Threads REQUIRED)
 find_library(TURBOJPEG_LIBRARY NAMES turbojpeg REQUIRED)
 find_path(TURBOJPEG_INCLUDE_DIR turbojpeg.h REQUIRED)
 add_library(iris_net STATIC net/message.cpp net/framing.cpp net/payloads.cpp net/json_messages.cpp
-  net/image_codec.cpp net/sim_link.cpp)
+  net/image_codec.cpp net/sim_link.cpp net/secret.cpp)
 target_include_directories(iris_net PRIVATE ${TURBOJPEG_INCLUDE_DIR})
 target_link_libraries(iris_net PUBLIC iris_core nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PNG::PNG ${TURBOJPEG_LIBRARY})
+  PRIVATE PNG::PNG ZLIB::ZLIB ${TURBOJPEG_LIBRARY})
 
 # The in situ visualization plugin: simulation fields -> renderer -> compositor -> link to the server.
 add_library(iris_insitu STATIC insitu/encoder.cpp insitu/steering.cpp insitu/visualization.cpp)
@@ -45,6 +45,6 @@ target_link_libraries(iris_sim PUBLIC iris_exec iris_io MPI::MPI_CXX)
 # The visualization server: Boost.Asio/Beast (header-only), no MPI, no CUDA.
 find_package(Boost 1.74 REQUIRED)
 add_library(iris_server STATIC server/registry.cpp server/requests.cpp server/simulation.cpp server/sessions.cpp server/server.cpp
-  server/client.cpp)
+  server/client.cpp server/limits.cpp server/access.cpp)
 target_link_libraries(iris_server PUBLIC iris_net Boost::boost Threads::Threads)
 target_compile_definitions(iris_server PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)

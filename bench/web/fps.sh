@@ -38,7 +38,7 @@ trap cleanup EXIT
 
 token=fps-$$-$RANDOM
 name=fps1080
-"$build/apps/iris-server" --sim-port 0 --http-port 0 --token "$token" --web "$root/web" > "$out/server.log" 2>&1 &
+"$build/apps/iris-server" --sim-port 0 --http-port 0 --token "$token" --sim-token-file "$out/sim-token" --web "$root/web" > "$out/server.log" 2>&1 &
 pids+=($!)
 for _ in $(seq 100); do grep -q '^url ' "$out/server.log" && break; sleep 0.1; done
 sim_port=$(awk '$1 == "sim-port" {print $2}' "$out/server.log")
@@ -56,7 +56,7 @@ weibel) scenario="--scenario weibel -g 32 32 32"; first=100 ;;
 esac
 # shellcheck disable=SC2086  # $scenario is several flags
 OMP_NUM_THREADS=${FPS_SIM_THREADS:-1} "$build/apps/iris-sim" $scenario -s 1000000 --quiet \
-  --output "$out/sim-output" --insitu.start "$first" --insitu.period 50 --insitu.serverport "$sim_port" --insitu.name "$name" \
+  --output "$out/sim-output" --insitu.start "$first" --insitu.period 50 --insitu.serverport "$sim_port" --insitu.tokenfile "$out/sim-token" --insitu.name "$name" \
   --insitu.imagewidth 1920 --insitu.imageheight 1080 > "$out/sim.log" 2>&1 &
 pids+=($!)
 step=""

@@ -20,6 +20,7 @@
 #include "insitu/encoder.h"
 #include "insitu/steering.h"
 #include "net/image_codec.h"
+#include "net/secret.h"
 #include "net/payloads.h"
 #include "net/sim_link.h"
 #include "render/field.h"
@@ -124,6 +125,9 @@ public:
         options.add_integer("insitu.start", "first step to render", &start_);
         options.add_text("insitu.serverip", "address of iris-server's simulation port", &server_ip_);
         options.add_integer("insitu.serverport", "iris-server's --sim-port", &server_port_);
+        options.add_text("insitu.token", "the secret iris-server prints as sim-token (visible to local users in ps: prefer tokenfile)",
+                         &secret_);
+        options.add_text("insitu.tokenfile", "a file (mode 0600) holding that secret: iris-server --sim-token-file", &secret_file_);
         options.add_integer("insitu.imagewidth", "frame width in pixels", &width_);
         options.add_integer("insitu.imageheight", "frame height in pixels", &height_);
         options.add_text("insitu.name", "name of this simulation in the server's gallery", &vis_name_);
@@ -142,6 +146,12 @@ public:
         MPI_Comm_rank(info_.comm, &rank_);
         if (start_ < 0) throw Error("--insitu.start: must be at least 0");
         if (server_port_ < 1 || server_port_ > 65535) throw Error("--insitu.serverport: give the server's --sim-port (1-65535)");
+        if (!secret_.empty() && !secret_file_.empty()) throw Error("--insitu.token and --insitu.tokenfile: give one of them");
+        if (!secret_file_.empty()) secret_ = net::read_secret_file(secret_file_);  // throws one line naming the file
+        if (std::string why = net::secret_problem(secret_); !secret_.empty() && !why.empty()) throw Error("--insitu.token: " + why);
+        if (secret_.empty())
+            throw Error("--insitu.token or --insitu.tokenfile: the server admits only simulations with its secret (iris-server prints "
+                        "it as sim-token, or writes it with --sim-token-file)");
         if (width_ < 16 || width_ > 8192 || height_ < 16 || height_ > 8192)
             throw Error("--insitu.imagewidth/--insitu.imageheight: must be in [16, 8192]");
         if (quality_ < 1 || quality_ > 100) throw Error("--insitu.quality: must be in [1, 100]");
@@ -191,6 +201,7 @@ public:
             net::SimLink::Options o;
             o.host = server_ip_;
             o.port = uint16_t(server_port_);
+            o.secret = secret_;
             publish();
             link_ = std::make_unique<net::SimLink>(o, [this] { return introduction(); });
             encoder_ = std::make_unique<FrameEncoder>(*link_);
@@ -532,6 +543,7 @@ private:
     // Options.
     long long period_ = 0, start_ = 0, server_port_ = 0, width_ = 1024, height_ = 768, quality_ = 85;
     std::string server_ip_ = "127.0.0.1", vis_name_, scene_file_, compositor_ = "auto", trace_dir_, wire_ = "float16";
+    std::string secret_, secret_file_;  // the simulation secret (Authenticate)
     std::FILE* trace_ = nullptr;
     unsigned long long traced_ = 0;
 

@@ -147,6 +147,7 @@ Message message_from_json(const json& j) {
     case M::Image:
     case M::NoMessage:
     case M::ListVisualizations:
+    case M::Authenticate:  // the simulation's secret never travels to or from a browser
         fail(type, "has no WebSocket form");
     default:  // the empty messages
         if (j.contains("value") && !j["value"].is_null()) fail(type, "takes no value");
@@ -189,6 +190,7 @@ json message_to_json(const Message& m) {
         break;
     }
     case M::VisListLength: j["value"] = decode_count(m); break;
+    case M::Authenticate: throw ProtocolError(type + ": has no WebSocket form");
     case M::SceneUpdate:
     case M::SceneState:
     case M::SimState:

@@ -13,7 +13,7 @@ constexpr std::array<const char*, kMessageIdCount> kNames = {
     "RequestDataSources", "ListVisualizations", "VisListLength", "VisRivURI",
     "CompositingModeAlphaBlend", "CompositingModeIsoSurface", "CompositingModeMIP",
     "VisibleSimulationArea", "IsoSurfaceValue", "PngWriterOn", "PngWriterOff", "SceneUpdate",
-    "SceneState", "SimState", "StreamSettings", "RequestImage", "Error"};
+    "SceneState", "SimState", "StreamSettings", "RequestImage", "Error", "Authenticate"};
 }  // namespace
 
 bool is_utf8(std::string_view text) {
@@ -86,6 +86,7 @@ bool may_send(Sender from, MessageId id) {
         return true;
     case M::Image:
     case M::TimeStep:
+    case M::Authenticate:
     case M::VisName:
     case M::AvailableDataSource:
     case M::VisibleSimulationArea:

@@ -48,14 +48,19 @@ enum class MessageId : uint32_t {
     StreamSettings = 32,
     RequestImage = 33,
     Error = 34,
+    Authenticate = 35,  // Iris's addition: the simulation's secret, before VisName
 };
 
-constexpr uint32_t kMessageIdCount = 35;
+constexpr uint32_t kMessageIdCount = 36;
 constexpr uint32_t kHeaderBytes = 8;                    // u32 id, u32 length
 constexpr uint32_t kMaxImagePayload = 64u << 20;        // Image
 constexpr uint32_t kMaxPayload = 1u << 20;              // every other message
 constexpr uint32_t kMaxStringBytes = 4096;              // `string` payloads
 constexpr uint32_t kMaxNameBytes = 128;                 // VisName
+constexpr uint32_t kMaxSourceBytes = 128;               // a source's name (AvailableDataSource, DataSourceA/B)
+constexpr uint32_t kMaxSecretBytes = 256;               // the secret of Authenticate, a token
+constexpr uint32_t kMaxSceneBytes = 512u << 10;         // SceneState, and a client's SceneUpdate
+constexpr uint32_t kMaxUnauthenticatedPayload = 4096;   // any payload before Authenticate and VisName
 constexpr uint32_t kMaxImageSide = 8192;                // ImageSize width and height
 constexpr uint32_t kMinTableEntries = 2, kMaxTableEntries = 4096;
 

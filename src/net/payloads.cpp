@@ -7,9 +7,9 @@
 #include <cctype>
 #include <cstring>
 
-#include <turbojpeg.h>
-
 #include "core/scene.h"
+#include "net/image_codec.h"
+#include "net/secret.h"
 
 namespace iris::net {
 
@@ -126,26 +126,6 @@ void only_keys(const json& j, std::initializer_list<const char*> keys, const std
             throw ProtocolError(what + ": unknown key \"" + it.key() + "\"");
 }
 
-// Width and height stored in the encoded file, so that a header cannot claim another size.
-bool encoded_size(std::span<const uint8_t> bytes, const std::string& format, int& width, int& height) {
-    if (format == "png") {
-        static const uint8_t signature[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
-        if (bytes.size() < 33 || std::memcmp(bytes.data(), signature, 8) != 0 || std::memcmp(bytes.data() + 12, "IHDR", 4) != 0)
-            return false;
-        auto be32 = [&](size_t o) { return int(uint32_t(bytes[o]) << 24 | uint32_t(bytes[o + 1]) << 16 | uint32_t(bytes[o + 2]) << 8 | bytes[o + 3]); };
-        width = be32(16);
-        height = be32(20);
-        return true;
-    }
-    if (bytes.size() < 4 || bytes[0] != 0xff || bytes[1] != 0xd8) return false;
-    tjhandle handle = tjInitDecompress();
-    if (!handle) return false;
-    int subsampling = 0, colorspace = 0;
-    bool ok = tjDecompressHeader3(handle, bytes.data(), (unsigned long)bytes.size(), &width, &height, &subsampling, &colorspace) == 0;
-    tjDestroy(handle);
-    return ok;
-}
-
 }  // namespace
 
 json parse_json_object(std::string_view text, const std::string& what) {
@@ -216,6 +196,13 @@ Message make_count(uint32_t count) {
 }
 
 Message make_json_text(MessageId id, std::string_view json_text) { return make_text(id, json_text); }
+
+Message make_authenticate(const Authentication& a) {
+    std::vector<uint8_t> p;
+    put(p, a.run);
+    p.insert(p.end(), a.secret.begin(), a.secret.end());
+    return with_payload(MessageId::Authenticate, std::move(p));
+}
 Message make_json(MessageId id, const json& doc) { return make_text(id, doc.dump()); }
 
 json to_json(const SimState& s) {
@@ -301,8 +288,9 @@ std::string decode_text(const Message& m) {
         for (char c : text)
             if (!(std::isalnum(uint8_t(c)) || c == '.' || c == '_' || c == '-'))
                 fail(m.id, "name may hold only A-Z a-z 0-9 . _ -");
-    } else if (text.empty() && (m.id == MessageId::AvailableDataSource || m.id == MessageId::DataSourceA)) {
-        fail(m.id, "source name is empty");
+    } else if (m.id == MessageId::AvailableDataSource || m.id == MessageId::DataSourceA || m.id == MessageId::DataSourceB) {
+        if (text.empty() && m.id != MessageId::DataSourceB) fail(m.id, "source name is empty");
+        if (text.size() > kMaxSourceBytes) fail(m.id, "a source name is at most " + std::to_string(kMaxSourceBytes) + " bytes");
     }
     return text;
 }
@@ -339,6 +327,18 @@ Table decode_table(const Message& m) {
     for (size_t i = 0; i < n; ++i)
         for (size_t c = 0; c < 4; ++c) t[i][c] = unit_at(m, 4 * i + c);
     return t;
+}
+
+Authentication decode_authenticate(const Message& m) {
+    expect(m, {MessageId::Authenticate});
+    if (m.payload.size() < 9 || m.payload.size() > 8 + kMaxSecretBytes)
+        fail(m.id, "payload must be a u64 run and a secret of 1…" + std::to_string(kMaxSecretBytes) + " bytes");
+    Authentication a;
+    a.run = get<uint64_t>(m.payload, 0);
+    a.secret.assign(m.payload.begin() + 8, m.payload.end());
+    // Never quoted: an error line goes to logs and back to the peer.
+    if (std::string why = secret_problem(a.secret); !why.empty()) fail(m.id, "the secret " + why);
+    return a;
 }
 
 uint32_t decode_count(const Message& m) {
@@ -478,11 +478,10 @@ ImageView decode_image(const Message& m) {
     view.bytes = std::span<const uint8_t>(m.payload).subspan(4 + header_length);
     if (view.header.bytes != view.bytes.size())
         fail(m.id, "header says " + std::to_string(view.header.bytes) + " bytes, the image has " + std::to_string(view.bytes.size()));
-    int width = 0, height = 0;
-    if (!encoded_size(view.bytes, view.header.format, width, height)) fail(m.id, "the bytes are not a " + view.header.format + " file");
-    if (uint32_t(width) != view.header.width || uint32_t(height) != view.header.height)
-        fail(m.id, "header says " + std::to_string(view.header.width) + "x" + std::to_string(view.header.height) +
-                       ", the " + view.header.format + " is " + std::to_string(width) + "x" + std::to_string(height));
+    // The structure of the file, its size that of the header (see encoded_image_problem).
+    if (std::string problem = encoded_image_problem(view.bytes, view.header.format, view.header.width, view.header.height);
+        !problem.empty())
+        fail(m.id, problem);
     return view;
 }
 
@@ -513,8 +512,13 @@ void validate(const Message& m, Sender from) {
     case M::TransferFunctionA:
     case M::TransferFunctionB: decode_table(m); break;
     case M::VisListLength: decode_count(m); break;
-    case M::SceneUpdate: decode_json(m); break;
+    case M::Authenticate: decode_authenticate(m); break;
+    case M::SceneUpdate:
+        if (m.payload.size() > kMaxSceneBytes) fail(m.id, "a scene document is at most " + std::to_string(kMaxSceneBytes) + " bytes");
+        decode_json(m);
+        break;
     case M::SceneState: {
+        if (m.payload.size() > kMaxSceneBytes) fail(m.id, "a scene document is at most " + std::to_string(kMaxSceneBytes) + " bytes");
         std::string text(m.payload.begin(), m.payload.end());
         decode_json(m);
         try {

@@ -59,6 +59,13 @@ struct SourceRange {
 };
 constexpr size_t kMaxUnitBytes = 16;
 
+// Authenticate (sim -> server, before VisName): the run this connection belongs to (random, made
+// once per run: a reconnect of the same run takes its name back) and the simulation secret.
+struct Authentication {
+    uint64_t run = 0;
+    std::string secret;
+};
+
 // The JSON header in front of an Image's encoded bytes (PROTOCOL.md "The Image header").
 struct ImageHeader {
     uint64_t step = 0;
@@ -99,6 +106,7 @@ Message make_json_text(MessageId id, std::string_view json_text);
 Message make_sim_state(const SimState& state);
 Message make_stream_settings(const StreamSettings& settings);
 Message make_image_request(const ImageRequest& request);
+Message make_authenticate(const Authentication& authentication);
 Message make_image(const ImageHeader& header, std::span<const uint8_t> encoded);
 // As make_image, for a header already in JSON (the server forwards the simulation's header with
 // keys added).
@@ -119,6 +127,7 @@ float decode_scalar(const Message& m);  // in [0, 1]
 Box decode_box(const Message& m);       // finite, min <= max; Clipping in [0, 1]
 Table decode_table(const Message& m);
 uint32_t decode_count(const Message& m);
+Authentication decode_authenticate(const Message& m);  // a secret as secret_problem() allows; never quoted
 nlohmann::json decode_json(const Message& m);  // one JSON object
 SimState decode_sim_state(const Message& m);
 StreamSettings decode_stream_settings(const Message& m);

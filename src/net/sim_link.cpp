@@ -10,7 +10,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
+#include <random>
 
 #include "net/framing.h"
 #include "net/payloads.h"
@@ -36,10 +38,19 @@ std::string system_error(const char* what) { return std::string(what) + ": " + s
 
 SimLink::SimLink(Options options, Introduction introduction)
     : options_(std::move(options)), introduction_(std::move(introduction)) {
+    std::random_device random;
+    run_ = uint64_t(random()) << 32 | random();
+    backoff_ = options_.retry_min;
     if (pipe(wake_pipe_) != 0) throw Error(system_error("SimLink: pipe"));
     set_nonblocking(wake_pipe_[0]);
     set_nonblocking(wake_pipe_[1]);
-    thread_ = std::thread([this] { run(); });
+    thread_ = std::thread([this] { loop(); });
+}
+
+void SimLink::log(const std::string& line) {
+    if (options_.log) return options_.log(line);
+    std::string text = "iris link: " + line + "\n";
+    std::fputs(text.c_str(), stderr);
 }
 
 SimLink::~SimLink() {
@@ -150,6 +161,7 @@ void SimLink::close(std::chrono::milliseconds linger) {
 }
 
 bool SimLink::connect_once() {
+    attempts_++;
     addrinfo hints{};
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
@@ -207,6 +219,8 @@ bool SimLink::connect_once() {
     setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     socket_ = fd;
     received_seq_ = 0;
+    accepted_ = false;
+    refusal_.clear();
     decoder_ = FrameDecoder();
     decoder_.set_limit(kMaxPayload);  // the server sends no images
     // Messages sent while the introduction is being gathered are kept and go out after it: the
@@ -230,6 +244,7 @@ bool SimLink::connect_once() {
     connections_++;
     std::deque<Outgoing> held;
     held.swap(messages_);
+    if (!options_.secret.empty()) queue_locked(make_authenticate({run_, options_.secret}), false);
     for (Message& m : intro) queue_locked(std::move(m), m.id == MessageId::Image);
     for (Outgoing& o : held) messages_.push_back(std::move(o));
     return true;
@@ -238,6 +253,25 @@ bool SimLink::connect_once() {
 void SimLink::disconnect(const std::string& why) {
     if (socket_ >= 0) ::close(socket_);
     socket_ = -1;
+    retry_pending_ = true;
+    bool closing;
+    {
+        std::lock_guard lock(mutex_);
+        closing = closing_;
+    }
+    if (accepted_) {
+        backoff_ = options_.retry_min;  // it worked: a lost connection is retried soon
+    } else {
+        refusals_++;
+        std::string reason = refusal_.empty() ? why : "the server refused this simulation: " + refusal_;
+        auto now = std::chrono::steady_clock::now();
+        if (!closing && (reason != logged_refusal_ || now - logged_at_ > std::chrono::minutes(1))) {
+            log(reason + " (retrying, at most every " + std::to_string(options_.retry_max.count()) + " ms)");
+            logged_refusal_ = reason;
+            logged_at_ = now;
+        }
+    }
+    accepted_ = false;
     std::lock_guard lock(mutex_);
     connected_ = false;
     frames_dropped_ += frames_.size() + (have_current_ && current_.frame ? 1 : 0);
@@ -283,6 +317,10 @@ bool SimLink::read_some() {
                     problem = e.what();
                 }
                 closing_message = in.valid && r.message.id == MessageId::CloseConnection;
+                if (in.valid && r.message.id == MessageId::Error && !accepted_)
+                    refusal_ = one_line(std::string(r.message.payload.begin(), r.message.payload.end()));
+                else if (in.valid && !closing_message)
+                    accepted_ = true;
                 in.message = std::move(r.message);
             }
             {
@@ -339,8 +377,28 @@ bool SimLink::write_some() {
     return true;
 }
 
-void SimLink::run() {
-    auto backoff = options_.retry_min;
+// Waits out the back-off (its upper half, at random), whatever is sent meanwhile; only close() cuts it short.
+void SimLink::wait_to_retry() {
+    static thread_local std::minstd_rand jitter(std::random_device{}());
+    const int64_t full = std::max<int64_t>(1, backoff_.count());
+    const int64_t wait = full / 2 + int64_t(jitter() % uint64_t(full - full / 2 + 1));
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait);
+    for (;;) {
+        {
+            std::lock_guard lock(mutex_);
+            if (closing_) break;
+        }
+        auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now()).count();
+        if (left <= 0) break;
+        pollfd wake{wake_pipe_[0], POLLIN, 0};
+        ::poll(&wake, 1, int(left));
+        drain(wake_pipe_[0]);
+    }
+    backoff_ = std::min(backoff_ * 2, options_.retry_max);
+    retry_pending_ = false;
+}
+
+void SimLink::loop() {
     for (;;) {
         bool closing, inbox_full, have_output;
         std::chrono::steady_clock::time_point deadline;
@@ -353,14 +411,11 @@ void SimLink::run() {
         }
         if (closing && (socket_ < 0 || !have_output || std::chrono::steady_clock::now() >= deadline)) break;
         if (socket_ < 0) {
-            if (connect_once()) {
-                backoff = options_.retry_min;
+            if (retry_pending_) {
+                wait_to_retry();
                 continue;
             }
-            pollfd wait{wake_pipe_[0], POLLIN, 0};
-            ::poll(&wait, 1, int(backoff.count()));
-            drain(wake_pipe_[0]);
-            backoff = std::min(backoff * 2, options_.retry_max);
+            if (!connect_once()) retry_pending_ = true;
             continue;
         }
         pollfd fds[2] = {{socket_, short((inbox_full ? 0 : POLLIN) | (have_output ? POLLOUT : 0)), 0},

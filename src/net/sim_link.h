@@ -5,8 +5,13 @@
 //  - Frames wait in a small queue; when it is full the oldest waiting frame is dropped and counted
 //    (the newest frame is the one worth sending). Frames given while disconnected are dropped too.
 //  - Other messages wait in a bounded queue of their own, sent before frames.
-//  - A lost connection is retried with exponential back-off; after every connect the
+//  - After every connect, Authenticate (the run and the simulation secret) and then the
 //    introduction callback's messages go out first (VisName, ImageSize, ... PROTOCOL.md §1).
+//  - A connection is retried after a wait that doubles from retry_min up to retry_max (each wait
+//    drawn at random from its upper half, so that many runs do not retry in step); it starts from
+//    retry_min again only after the server accepted a connection (its first message that is not an
+//    Error). A server that refuses the introduction (a wrong secret, a name in use) or closes at once
+//    is thus asked ever more rarely; its refusal is logged once per reason (and then once a minute).
 //  - Received messages are validated (as sent by the server); poll() hands out the valid ones in
 //    order. An invalid one is answered with Error and still counted in applied().
 //
@@ -43,6 +48,9 @@ public:
         size_t inbox_limit = 65536;   // received messages not yet polled; beyond it reading pauses
         size_t inbox_bytes = 64u << 20;  // and their payload bytes (what one poll hands over stays bounded)
         std::chrono::milliseconds retry_min{100}, retry_max{5000};
+        std::string secret;  // sent in Authenticate on every connect; "" sends none (a server refuses that)
+        // Where the link's few lines go (refusals); default: standard error, prefixed "iris link: ".
+        std::function<void(const std::string&)> log;
     };
     // The introduction, asked for on the link's own thread after every connect: it must be safe
     // to call from there (return a copy of state guarded by the caller's mutex). It runs without
@@ -74,6 +82,9 @@ public:
     uint64_t frames_dropped() const { return frames_dropped_.load(); }
     uint64_t messages_dropped() const { return messages_dropped_.load(); }
     uint64_t frames_sent() const { return frames_sent_.load(); }
+    uint64_t attempts() const { return attempts_.load(); }    // connects tried so far
+    uint64_t refusals() const { return refusals_.load(); }    // connections that ended before the server accepted them
+    uint64_t run() const { return run_; }                     // this link's run, sent in Authenticate
     std::string last_error() const;
 
     // Sends CloseConnection and what is queued (waiting at most `linger`), then stops the thread.
@@ -94,8 +105,10 @@ private:
         bool valid = false;
     };
 
-    void run();
+    void loop();
     bool connect_once();
+    void wait_to_retry();
+    void log(const std::string& line);
     void disconnect(const std::string& why);
     bool read_some();
     bool write_some();
@@ -106,6 +119,7 @@ private:
 
     Options options_;
     Introduction introduction_;
+    uint64_t run_ = 0;
 
     mutable std::mutex mutex_;
     std::deque<Outgoing> messages_, frames_;   // guarded by mutex_
@@ -125,9 +139,15 @@ private:
     Outgoing current_;
     uint64_t received_seq_ = 0;
     FrameDecoder decoder_;
+    bool accepted_ = false;       // the server sent a message other than Error on this connection
+    bool retry_pending_ = false;  // wait before the next connect
+    std::chrono::milliseconds backoff_{0};
+    std::string refusal_;         // the server's Error on a connection not (yet) accepted
+    std::string logged_refusal_;
+    std::chrono::steady_clock::time_point logged_at_;
 
     std::atomic<bool> connected_{false};
-    std::atomic<uint64_t> connections_{0}, frames_dropped_{0}, messages_dropped_{0}, frames_sent_{0};
+    std::atomic<uint64_t> connections_{0}, frames_dropped_{0}, messages_dropped_{0}, frames_sent_{0}, attempts_{0}, refusals_{0};
     std::thread thread_;
 };
 

@@ -32,7 +32,7 @@ void parse_server_url(const std::string& url, std::string& host, uint16_t& port)
     port = uint16_t(p);
 }
 
-std::string http_get(const std::string& host, uint16_t port, const std::string& target, int* status) {
+std::string http_get(const std::string& host, uint16_t port, const std::string& target, int* status, const std::string& token) {
     asio::io_context io;
     beast::tcp_stream stream(io);
     beast::error_code ec;
@@ -45,6 +45,7 @@ std::string http_get(const std::string& host, uint16_t port, const std::string& 
     http::request<http::empty_body> request{http::verb::get, target, 11};
     request.set(http::field::host, host);
     request.set(http::field::user_agent, "iris-client");
+    if (!token.empty()) request.set(http::field::authorization, "Bearer " + token);
     http::write(stream, request, ec);
     beast::flat_buffer buffer;
     http::response_parser<http::string_body> parser;

@@ -17,9 +17,11 @@
 
 namespace iris::server {
 
-// GET http://host:port/target; returns the body, sets `status`. Throws iris::Error when the
-// server cannot be reached.
-std::string http_get(const std::string& host, uint16_t port, const std::string& target, int* status = nullptr);
+// GET http://host:port/target; returns the body, sets `status`. With a token, the request shows it
+// ("Authorization: Bearer T"): the server then answers even while this address has its share of
+// connections. Throws iris::Error when the server cannot be reached.
+std::string http_get(const std::string& host, uint16_t port, const std::string& target, int* status = nullptr,
+                     const std::string& token = "");
 
 // "http://HOST:PORT" (or "HOST:PORT") into its parts; throws iris::Error on anything else.
 void parse_server_url(const std::string& url, std::string& host, uint16_t& port);

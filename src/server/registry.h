@@ -30,9 +30,18 @@ nlohmann::json to_json(const SimulationSummary& s);
 
 class Registry {
 public:
-    explicit Registry(std::chrono::seconds keep_finished = std::chrono::seconds(60)) : keep_finished_(keep_finished) {}
-    // Takes the name for this simulation; false when a connected simulation holds it.
-    bool claim(const std::string& name, const std::shared_ptr<Simulation>& simulation);
+    // Finished and lost runs stay listed for `keep_finished`, at most `max_finished` of them (the
+    // oldest go first), so that the list stays bounded however many runs come and go.
+    explicit Registry(std::chrono::seconds keep_finished = std::chrono::seconds(60), size_t max_finished = 256)
+        : keep_finished_(keep_finished), max_finished_(max_finished) {}
+    enum class Claim {
+        taken,       // the name was free
+        taken_back,  // a connection of the same run held it (lost without the server noticing): `*old` is let go
+        in_use,      // another run holds it
+    };
+    // Takes the name for this simulation, an authenticated connection of run `run`.
+    Claim claim(const std::string& name, const std::shared_ptr<Simulation>& simulation, uint64_t run = 0,
+                std::shared_ptr<Simulation>* old = nullptr);
     // The simulation ended (`lost`: without saying so): it stays listed, as finished or lost, for
     // `keep_finished`, and its name is free at once.
     void finish(const std::string& name, const Simulation* simulation, SimulationSummary last, bool lost = false);
@@ -45,10 +54,15 @@ private:
         SimulationSummary summary;
         std::chrono::steady_clock::time_point at;
     };
+    struct Connected {
+        std::shared_ptr<Simulation> simulation;
+        uint64_t run = 0;
+    };
     mutable std::mutex mutex_;
-    std::map<std::string, std::shared_ptr<Simulation>> connected_;
+    std::map<std::string, Connected> connected_;
     mutable std::map<std::string, Finished> finished_;
     std::chrono::seconds keep_finished_;
+    size_t max_finished_;
 };
 
 }  // namespace iris::server

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "net/framing.h"
 #include "net/payloads.h"
+#include "net/secret.h"
 #include "server/sessions.h"
 #include "server/simulation.h"
 
@@ -36,22 +37,43 @@ tcp::acceptor listen_on(asio::io_context& io, const std::string& address, uint16
 }
 }  // namespace
 
-std::string make_token() {
-    std::random_device random;
-    std::string token;
-    static const char* hex = "0123456789abcdef";
-    for (int i = 0; i < 32; ++i) token.push_back(hex[random() & 15]);
-    return token;
+std::string make_token() { return net::make_secret(); }
+
+namespace {
+Settings prepared(Settings s, std::string& clamped, long& descriptors) {
+    if (s.sim_secret.empty()) s.sim_secret = net::make_secret();
+    clamped = clamp_to_descriptors(s, &descriptors);
+    if (s.reserved_clients < 0) s.reserved_clients = s.max_clients / 8;
+    s.reserved_clients = std::min(s.reserved_clients, s.max_clients - 1);
+    return s;
 }
 
+bool out_of_resources(const boost::system::error_code& ec) {
+    return ec == asio::error::no_descriptors || ec == boost::system::errc::too_many_files_open_in_system ||
+           ec == asio::error::no_buffer_space || ec == asio::error::no_memory;
+}
+
+std::string peer_of(const tcp::socket& socket) {
+    boost::system::error_code ec;
+    auto remote = socket.remote_endpoint(ec);
+    return ec ? std::string("?") : peer_key(remote.address());
+}
+}  // namespace
+
 Server::Server(Settings settings)
-    : settings_(std::move(settings)),
+    : settings_(prepared(std::move(settings), clamped_, descriptors_)),
       sim_acceptor_(listen_on(io_, settings_.bind, settings_.sim_port, "--sim-port")),
       http_acceptor_(listen_on(io_, settings_.bind, settings_.http_port, "--http-port")),
       info_socket_(io_),
       listen_strand_(asio::make_strand(io_)),
-      simulations_open_(settings_.max_simulations),
-      clients_open_(settings_.max_clients) {
+      sim_backoff_(listen_strand_),
+      http_backoff_(listen_strand_),
+      clients_open_(settings_.max_clients),
+      clients_without_token_(settings_.max_clients - settings_.reserved_clients, settings_.clients_per_peer),
+      introductions_(settings_.introductions_per_s, settings_.introduction_burst),
+      info_replies_(settings_.info_replies_per_s, settings_.info_reply_burst),
+      info_total_(settings_.info_replies_total_per_s, settings_.info_replies_total_per_s),
+      log_(settings_.log_lines_per_s, settings_.log_burst) {
     if (settings_.info_port >= 0) {
         boost::system::error_code ec;
         udp::endpoint endpoint(asio::ip::make_address(settings_.bind), uint16_t(settings_.info_port));
@@ -65,6 +87,7 @@ Server::Server(Settings settings)
         settings_.uri_host = ip.is_unspecified() ? asio::ip::host_name() : (ip.is_v6() ? "[" + settings_.bind + "]" : settings_.bind);
     }
     web_ = std::make_unique<WebContext>(registry_, settings_);
+    sim_port_ = std::make_shared<SimulationPort>(settings_);
 }
 
 Server::~Server() { stop(); }
@@ -76,15 +99,38 @@ void Server::start() {
     for (int i = 0; i < std::max(1, settings_.io_threads); ++i) threads_.emplace_back([this] { io_.run(); });
 }
 
+bool Server::back_off(const boost::system::error_code& ec, asio::steady_timer& timer, std::chrono::milliseconds& wait,
+                      void (Server::*again)(), const char* port) {
+    if (!out_of_resources(ec)) {
+        wait = std::chrono::milliseconds(0);
+        return false;
+    }
+    wait = std::clamp(wait * 2, std::chrono::milliseconds(10), std::chrono::milliseconds(1000));
+    log_.line(std::string("iris-server: ") + port + ": cannot accept (" + ec.message() + "); accepting again in " +
+              std::to_string(wait.count()) + " ms");
+    timer.expires_after(wait);
+    timer.async_wait([this, again](boost::system::error_code timer_error) {
+        if (!timer_error) (this->*again)();
+    });
+    return true;
+}
+
 void Server::accept_simulations() {
     sim_acceptor_.async_accept(asio::make_strand(io_), asio::bind_executor(listen_strand_, [this](boost::system::error_code ec, tcp::socket socket) {
         if (!sim_acceptor_.is_open()) return;
+        if (back_off(ec, sim_backoff_, sim_wait_, &Server::accept_simulations, "--sim-port")) return;
         if (!ec) {
-            if (auto slot = simulations_open_.take())
-                std::make_shared<Simulation>(std::move(socket), registry_, settings_, std::move(slot))->start();
-            else
-                std::fputs("iris-server: refused a simulation connection: too many open\n", stderr);  // socket closes here
-        }
+            const std::string peer = peer_of(socket);
+            if (!introductions_.allow(peer)) {
+                log_.line("iris-server: refused a simulation connection from " + peer + ": too many new connections from it");
+            } else {
+                // Until it authenticates, a connection is on probation: the oldest of them (of its
+                // address first) is let go when more come, so that waiting holds no place.
+                auto simulation = std::make_shared<Simulation>(std::move(socket), registry_, settings_, sim_port_);
+                if (auto evicted = sim_port_->probation.admit(peer, simulation)) evicted->evict();
+                simulation->start();
+            }
+        }  // a refused socket closes here
         accept_simulations();
     }));
 }
@@ -92,11 +138,24 @@ void Server::accept_simulations() {
 void Server::accept_http() {
     http_acceptor_.async_accept(asio::make_strand(io_), asio::bind_executor(listen_strand_, [this](boost::system::error_code ec, tcp::socket socket) {
         if (!http_acceptor_.is_open()) return;
+        if (back_off(ec, http_backoff_, http_wait_, &Server::accept_http, "--http-port")) return;
         if (!ec) {
             // Frames and acknowledgements are latency-bound; Nagle would hold small writes back.
             boost::system::error_code option_error;
             socket.set_option(tcp::no_delay(true), option_error);
-            if (auto slot = clients_open_.take()) std::make_shared<HttpSession>(std::move(socket), *web_, std::move(slot))->run();
+            if (auto slot = clients_open_.take()) {
+                const std::string peer = peer_of(socket);
+                if (auto peer_slot = clients_without_token_.take(peer)) {
+                    std::make_shared<HttpSession>(std::move(socket), *web_, std::move(slot), std::move(peer_slot))->run();
+                } else {
+                    // Over its address's share, or into the reserve: it may still show the token at once.
+                    auto session = std::make_shared<HttpSession>(std::move(socket), *web_, std::move(slot), nullptr);
+                    if (auto evicted = web_->probation.admit("", session)) evicted->evict();
+                    session->run();
+                }
+            } else {
+                log_.line("iris-server: --http-port: refused a connection: " + std::to_string(clients_open_.max()) + " are open");
+            }
         }
         accept_http();
     }));
@@ -106,17 +165,20 @@ void Server::receive_info() {
     info_socket_.async_receive_from(asio::buffer(info_buffer_), info_peer_, asio::bind_executor(listen_strand_, [this](boost::system::error_code ec, size_t n) {
         if (!info_socket_.is_open()) return;
         uint8_t query[8] = {uint8_t(net::MessageId::ListVisualizations), 0, 0, 0, 0, 0, 0, 0};
-        if (!ec && n >= 8 && std::memcmp(info_buffer_.data(), query, 8) == 0) {
+        // The exact query only, and replies rate-limited per address and in all: a reply is larger
+        // than the query, and UDP's sender address can be forged (a reflection attack).
+        if (!ec && n == 8 && std::memcmp(info_buffer_.data(), query, 8) == 0 && info_replies_.allow(peer_key(info_peer_.address())) &&
+            info_total_.take()) {
             std::vector<SimulationSummary> list = registry_.list();
             std::erase_if(list, [](const SimulationSummary& s) { return s.state == "finished" || s.state == "lost"; });
             std::vector<uint8_t> reply;
             std::vector<std::string> uris;
             for (const auto& s : list)
                 uris.push_back("ws://" + settings_.uri_host + ":" + std::to_string(settings_.http_port) + "/ws?sim=" + s.name);
-            // One datagram: keep it under the usual 64 KiB limit.
-            size_t total = 16;
+            // One datagram of at most info_reply_bytes: the URIs that fit.
+            size_t total = 12;
             size_t count = 0;
-            while (count < uris.size() && total + 8 + uris[count].size() < 60000) total += 8 + uris[count++].size();
+            while (count < uris.size() && total + 8 + uris[count].size() <= settings_.info_reply_bytes) total += 8 + uris[count++].size();
             net::Message length = net::make_count(uint32_t(count));
             net::append_frame(reply, length.id, length.payload);
             for (size_t i = 0; i < count; ++i) net::append_frame(reply, net::MessageId::VisRivURI, net::make_text(net::MessageId::VisRivURI, uris[i]).payload);

@@ -6,6 +6,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/ip/udp.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 
 #include <array>
@@ -13,16 +14,20 @@
 #include <thread>
 #include <vector>
 
+#include "server/limits.h"
 #include "server/registry.h"
 #include "server/settings.h"
 
 namespace iris::server {
 
 struct WebContext;
+struct SimulationPort;
 
 class Server {
 public:
-    // Binds every port; throws iris::Error naming the port that cannot be bound.
+    // Clamps the connection limits to the descriptors the process may open (limits() says what it
+    // did), binds every port; throws iris::Error naming the port that cannot be bound. Without a
+    // simulation secret it makes one (settings().sim_secret).
     explicit Server(Settings settings);
     ~Server();
     Server(const Server&) = delete;
@@ -33,6 +38,9 @@ public:
     int info_port() const { return settings_.info_port; }
     const Settings& settings() const { return settings_; }
     Registry& registry() { return registry_; }
+    // The line saying how the connection limits were clamped to the descriptor limit ("" if not).
+    const std::string& clamped() const { return clamped_; }
+    long descriptors() const { return descriptors_; }
 
     void start();
     // Tells every simulation (CloseConnection) and viewer (WebSocket close), waits briefly for
@@ -42,8 +50,14 @@ public:
 private:
     void accept_simulations();
     void accept_http();
+    // After an accept failed for want of descriptors or memory: wait, then accept again (with the
+    // wait doubling up to a second), instead of failing again at once and again, a core spinning.
+    bool back_off(const boost::system::error_code& ec, boost::asio::steady_timer& timer, std::chrono::milliseconds& wait,
+                  void (Server::*again)(), const char* port);
     void receive_info();
 
+    std::string clamped_;  // (before settings_: its initialiser writes these)
+    long descriptors_ = 0;
     Settings settings_;
     Registry registry_;
     boost::asio::io_context io_;
@@ -52,13 +66,21 @@ private:
     boost::asio::strand<boost::asio::io_context::executor_type> listen_strand_;  // acceptors, UDP socket
     boost::asio::ip::udp::endpoint info_peer_;
     std::array<uint8_t, 512> info_buffer_;
+    boost::asio::steady_timer sim_backoff_, http_backoff_;
+    std::chrono::milliseconds sim_wait_{0}, http_wait_{0};
     std::unique_ptr<WebContext> web_;
-    ConnectionLimit simulations_open_, clients_open_;
+    std::shared_ptr<SimulationPort> sim_port_;
+    ConnectionLimit clients_open_;
+    PeerLimit clients_without_token_;  // HTTP connections without the token: all but the reserve, a share per address
+    RateLimiter introductions_;        // new simulation-port connections per address
+    RateLimiter info_replies_;         // UDP replies per address
+    TokenBucket info_total_;           // and to everybody (on the listeners' strand)
+    LogLimiter log_;                   // the listeners' own lines
     std::vector<std::thread> threads_;
     bool stopped_ = false;
 };
 
-// A random token for steering: 128 bits, hex.
+// A random token for steering: 128 bits, hex (net::make_secret).
 std::string make_token();
 
 }  // namespace iris::server

@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "net/payloads.h"
+#include "net/secret.h"
+#include "server/access.h"
 #include "server/requests.h"
 
 namespace iris::server {
@@ -49,14 +51,6 @@ std::string query_value(std::string_view target, const std::string& key) {
 
 std::string_view path_of(std::string_view target) { return target.substr(0, target.find('?')); }
 
-// Compares in time independent of where the strings differ, so the token cannot be guessed byte by byte.
-bool same_secret(const std::string& a, const std::string& b) {
-    if (a.size() != b.size()) return false;
-    unsigned char diff = 0;
-    for (size_t i = 0; i < a.size(); ++i) diff |= uint8_t(a[i] ^ b[i]);
-    return diff == 0;
-}
-
 const char* mime_type(const std::filesystem::path& path) {
     std::string ext = path.extension().string();
     if (ext == ".html" || ext == ".htm") return "text/html; charset=utf-8";
@@ -72,13 +66,25 @@ const char* mime_type(const std::filesystem::path& path) {
     return "application/octet-stream";
 }
 
+// Every answer: the server's name and the security headers (access.h).
+void decorate(http::response<http::string_body>& r, const http::request<http::string_body>& request) {
+    r.set(http::field::server, "iris-server");
+    for (const auto& [name, value] : security_headers(request[http::field::host])) r.set(name, value);
+}
+
 http::response<http::string_body> plain(http::status status, const http::request<http::string_body>& request, std::string body) {
     http::response<http::string_body> r{status, request.version()};
-    r.set(http::field::server, "iris-server");
+    decorate(r, request);
     r.set(http::field::content_type, "text/plain; charset=utf-8");
     r.keep_alive(request.keep_alive());
-    r.body() = std::move(body) + "\n";
+    r.body() = net::one_line(body) + "\n";
     r.prepare_payload();
+    return r;
+}
+
+http::response<http::string_body> refusal(http::status status, const http::request<http::string_body>& request, std::string body) {
+    auto r = plain(status, request, std::move(body));
+    r.keep_alive(false);
     return r;
 }
 
@@ -119,18 +125,29 @@ std::vector<std::shared_ptr<ViewerSession>> WebContext::live() {
 
 // --- HTTP ----------------------------------------------------------------------------------------
 
-HttpSession::HttpSession(tcp::socket socket, WebContext& context, std::shared_ptr<void> slot)
-    : slot_(std::move(slot)), stream_(std::move(socket)), context_(context) {}
+HttpSession::HttpSession(tcp::socket socket, WebContext& context, std::shared_ptr<void> slot, std::shared_ptr<void> peer_slot)
+    : slot_(std::move(slot)), peer_slot_(std::move(peer_slot)), stream_(std::move(socket)), context_(context),
+      on_probation_(!peer_slot_) {}
 
 void HttpSession::run() {
     asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->read(); });
+}
+
+void HttpSession::evict() {
+    asio::post(stream_.get_executor(), [self = shared_from_this()] {
+        beast::error_code ec;
+        self->stream_.socket().close(ec);  // the read under way ends (operation_aborted)
+    });
 }
 
 void HttpSession::read() {
     parser_.emplace();
     parser_->header_limit(kMaxRequestBytes);
     parser_->body_limit(kMaxRequestBytes);
-    stream_.expires_after(std::chrono::seconds(30));  // a client that sends nothing is let go
+    // The whole request, headers and body, must come within the deadline: a client that sends
+    // nothing, or a byte now and then, is let go. One on probation has much less time.
+    const Settings& s = context_.settings;
+    stream_.expires_after(std::chrono::milliseconds(on_probation_ ? s.probation_timeout_ms : s.request_timeout_ms));
     http::async_read(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, size_t) { self->on_read(ec); });
 }
 
@@ -150,7 +167,28 @@ void HttpSession::on_read(beast::error_code ec) {
         return respond(std::move(r));
     }
     http::request<http::string_body> request = parser_->release();
-    if (websocket::is_upgrade(request) && path_of(request.target()) == "/ws") return upgrade(std::move(request));
+    const Settings& settings = context_.settings;
+    if (!host_allowed(request[http::field::host], settings))
+        return respond(refusal(http::status::forbidden, request,
+                               "Host " + std::string(request[http::field::host]) +
+                                   " is not a name of this server (a page may be rebinding a DNS name to it); "
+                                   "iris-server --allowed-origin http://NAME:PORT serves it"));
+    const bool upgrading = websocket::is_upgrade(request) && path_of(request.target()) == "/ws";
+    // The token a request shows: in the WebSocket URL, or as a bearer (iris-client, scripts).
+    std::string token = upgrading ? query_value(request.target(), "token") : "";
+    if (token.empty()) token = bearer_token(request[http::field::authorization]);
+    const bool with_token = !token.empty() && net::same_secret(token, settings.token);
+    if (!token.empty() && !with_token) return respond(refusal(http::status::forbidden, request, "wrong token"));
+    if (on_probation_) {
+        if (!with_token)
+            return respond(refusal(http::status::service_unavailable, request,
+                                   "too many connections without the token from this address (at most " +
+                                       std::to_string(settings.clients_per_peer) + "); close some, or show the token"));
+        on_probation_ = false;
+        context_.probation.leave(this);
+    }
+    if (with_token) peer_slot_.reset();  // a client with the token no longer counts against its address
+    if (upgrading) return upgrade(std::move(request), with_token);
     respond(answer(request));
 }
 
@@ -162,7 +200,7 @@ http::response<http::string_body> HttpSession::answer(const http::request<http::
         json list = json::array();
         for (const SimulationSummary& s : context_.registry.list()) list.push_back(to_json(s));
         http::response<http::string_body> r{http::status::ok, request.version()};
-        r.set(http::field::server, "iris-server");
+        decorate(r, request);
         r.set(http::field::content_type, "application/json");
         r.set(http::field::cache_control, "no-store");
         r.keep_alive(request.keep_alive());
@@ -179,9 +217,8 @@ http::response<http::string_body> HttpSession::answer(const http::request<http::
     std::ostringstream content;
     content << in.rdbuf();
     http::response<http::string_body> r{http::status::ok, request.version()};
-    r.set(http::field::server, "iris-server");
+    decorate(r, request);
     r.set(http::field::content_type, mime_type(*file));
-    r.set("X-Content-Type-Options", "nosniff");
     r.set(http::field::cache_control, "no-cache");
     r.keep_alive(request.keep_alive());
     r.body() = content.str();
@@ -201,29 +238,23 @@ void HttpSession::respond(http::response<http::string_body> response) {
     });
 }
 
-void HttpSession::upgrade(http::request<http::string_body> request) {
+void HttpSession::upgrade(http::request<http::string_body> request, bool steer) {
     std::string target(request.target());
     std::string name = query_value(target, "sim");
-    std::string token = query_value(target, "token");
-    bool steer = !context_.settings.token.empty() && same_secret(token, context_.settings.token);
-    if (!token.empty() && !steer) {
-        auto r = plain(http::status::forbidden, request, "wrong token");
-        r.keep_alive(false);
-        return respond(std::move(r));
-    }
-    if (context_.settings.viewers_need_token && !steer) {
-        auto r = plain(http::status::forbidden, request, "this server admits only clients with the token");
-        r.keep_alive(false);
-        return respond(std::move(r));
-    }
+    const Settings& settings = context_.settings;
+    // A page of another site must not watch through a visitor's browser (WebSocket has no same-origin rule).
+    std::string_view origin = request[http::field::origin];
+    if (!origin_allowed(origin, request[http::field::host], settings))
+        return respond(refusal(http::status::forbidden, request,
+                               "pages of " + std::string(origin) + " may not open sessions here; iris-server --allowed-origin " +
+                                   std::string(origin) + " allows them"));
+    if (settings.viewers == ViewerAccess::token && !steer)
+        return respond(refusal(http::status::forbidden, request, "this server admits only clients with the token"));
     std::shared_ptr<Simulation> simulation = context_.registry.find(name);
-    if (!simulation) {
-        auto r = plain(http::status::not_found, request, "no simulation named '" + name + "' is connected");
-        r.keep_alive(false);
-        return respond(std::move(r));
-    }
+    if (!simulation) return respond(refusal(http::status::not_found, request, "no simulation named '" + name + "' is connected"));
     stream_.expires_never();  // the WebSocket keeps its own timeouts
-    auto viewer = std::make_shared<ViewerSession>(std::move(stream_), simulation, steer, std::move(slot_));
+    auto viewer = std::make_shared<ViewerSession>(std::move(stream_), simulation, steer, std::move(slot_), std::move(peer_slot_),
+                                                  settings, context_.log);
     context_.add(viewer);
     viewer->run(std::move(request));
 }
@@ -231,9 +262,9 @@ void HttpSession::upgrade(http::request<http::string_body> request) {
 // --- WebSocket -----------------------------------------------------------------------------------
 
 ViewerSession::ViewerSession(beast::tcp_stream stream, std::shared_ptr<Simulation> simulation, bool may_steer,
-                             std::shared_ptr<void> slot)
-    : slot_(std::move(slot)),
-      ws_(std::move(stream)), simulation_(std::move(simulation)), may_steer_(may_steer) {}
+                             std::shared_ptr<void> slot, std::shared_ptr<void> peer_slot, const Settings& settings, LogLimiter& log)
+    : slot_(std::move(slot)), peer_slot_(std::move(peer_slot)), settings_(settings), log_(log),
+      ws_(std::move(stream)), lifetime_(ws_.get_executor()), simulation_(std::move(simulation)), may_steer_(may_steer) {}
 
 void ViewerSession::run(http::request<http::string_body> request) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
@@ -245,9 +276,29 @@ void ViewerSession::run(http::request<http::string_body> request) {
         if (ec) return self->end();
         self->open_ = true;
         self->simulation_->attach(self);
+        if (!self->may_steer_ && self->settings_.watch_lifetime_s > 0) {
+            // A watcher that answers pings would stay for ever: its place goes back after a while.
+            self->lifetime_.expires_after(std::chrono::seconds(self->settings_.watch_lifetime_s));
+            self->lifetime_.async_wait([self](beast::error_code wait_error) {
+                if (!wait_error) self->expire();
+            });
+        }
         self->read();
         self->write();
     }));
+}
+
+void ViewerSession::expire() {
+    if (ended_ || !open_) return;
+    texts_.clear();
+    text_bytes_ = 0;
+    frame_.reset();
+    requested_.reset();
+    websocket::close_reason reason(websocket::close_code::try_again_later,
+                                   "watching without the token ends after " + std::to_string(settings_.watch_lifetime_s) +
+                                       " s; open a new session");
+    // Beast holds the close frame back until a write under way is done.
+    ws_.async_close(reason, [self = shared_from_this()](beast::error_code) { self->end(); });
 }
 
 void ViewerSession::read() {
@@ -285,15 +336,17 @@ void ViewerSession::handle(const std::string& text) {
 void ViewerSession::send_text(Text text) {
     asio::post(ws_.get_executor(), [self = shared_from_this(), text = std::move(text)] {
         if (self->ended_) return;
-        if (self->texts_.size() >= kMaxQueuedTexts) {
+        if (self->texts_.size() >= kMaxQueuedTexts || self->text_bytes_ + text->size() > self->settings_.viewer_queue_bytes) {
             // Frames are replaced, texts are not: a client this far behind is let go rather than
             // let its queue grow.
             // A close frame would wait behind the unread data, so the connection is cut.
-            std::fprintf(stderr, "viewer: cutting off a client that does not read its messages\n");
+            self->log_.line("viewer: cutting off a client that does not read its messages (" + std::to_string(self->texts_.size()) +
+                            " messages, " + std::to_string(self->text_bytes_) + " bytes waiting)");
             beast::error_code ec;
             beast::get_lowest_layer(self->ws_).socket().close(ec);
             return self->end();
         }
+        self->text_bytes_ += text->size();
         self->texts_.push_back(std::move(text));
         self->write();
     });
@@ -315,6 +368,7 @@ void ViewerSession::write() {
     if (text) {
         Text t = std::move(texts_.front());
         texts_.pop_front();
+        text_bytes_ -= t->size();
         buffer = asio::buffer(*t);
         hold = t;
     } else if (requested_ || frame_) {
@@ -339,6 +393,7 @@ void ViewerSession::close() {
     asio::post(ws_.get_executor(), [self = shared_from_this()] {
         if (self->ended_ || !self->open_) return;
         self->texts_.clear();
+        self->text_bytes_ = 0;
         self->frame_.reset();
         self->requested_.reset();
         self->ws_.async_close(websocket::close_code::going_away, [self](beast::error_code) { self->end(); });
@@ -349,8 +404,11 @@ void ViewerSession::end() {
     if (ended_) return;
     ended_ = true;
     texts_.clear();
+    text_bytes_ = 0;
     frame_.reset();
     requested_.reset();
+    lifetime_.cancel();
+    peer_slot_.reset();
     simulation_->detach(this);
 }
 

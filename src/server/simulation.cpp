@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <cstring>
 
+#include "net/image_codec.h"
 #include "net/json_messages.h"
+#include "net/secret.h"
 #include "server/requests.h"
 
 namespace iris::server {
@@ -27,16 +29,22 @@ bool moves_camera(const net::Message& m) {
 }
 }  // namespace
 
-Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& settings, std::shared_ptr<void> slot)
-    : slot_(std::move(slot)),
+Simulation::Simulation(tcp::socket socket, Registry& registry, const Settings& settings, std::shared_ptr<SimulationPort> port)
+    : port_(port ? std::move(port) : std::make_shared<SimulationPort>(settings)),
       socket_(std::move(socket)),
       strand_(asio::make_strand(socket_.get_executor())),
       registry_(registry),
       settings_(settings),
       preview_timer_(strand_),
       introduction_timer_(strand_),
+      message_timer_(strand_),
+      read_timer_(strand_),
+      log_(settings.log_lines_per_s, settings.log_burst),
+      error_lines_(settings.errors_per_s, settings.error_burst),
+      watcher_images_(settings.watcher_images_per_s, settings.watcher_image_burst),
       quality_(settings.quality) {
-    decoder_.set_limit(net::kMaxPayload);  // until VisName: nobody's images are buffered
+    // Until Authenticate and VisName: nobody's images (or anything large) are buffered.
+    decoder_.set_limit(net::kMaxUnauthenticatedPayload);
     boost::system::error_code ec;
     auto remote = socket_.remote_endpoint(ec);
     peer_ = ec ? "?" : remote.address().to_string() + ":" + std::to_string(remote.port());
@@ -50,15 +58,29 @@ void Simulation::start() {
         self->introduction_timer_.expires_after(std::chrono::milliseconds(self->settings_.introduction_timeout_ms));
         self->introduction_timer_.async_wait([self](boost::system::error_code ec) {
             if (ec || self->finished_ || !self->name_.empty()) return;
-            self->finish("no VisName within " + std::to_string(self->settings_.introduction_timeout_ms) + " ms; closed");
+            self->finish(std::string(self->authenticated_ ? "no VisName" : "no Authenticate") + " within " +
+                         std::to_string(self->settings_.introduction_timeout_ms) + " ms; closed");
         });
         self->read();
     });
 }
 
 void Simulation::log(const std::string& line) {
-    std::string text = "sim " + (name_.empty() ? peer_ : name_) + ": " + line + "\n";
-    std::fputs(text.c_str(), stderr);
+    // An authenticated simulation has a budget of its own; strangers share one, so that none of
+    // them can flood the log (or crowd a simulation's lines out of it).
+    std::string text = "sim " + (name_.empty() ? peer_ : name_) + ": " + line;
+    (name_.empty() ? port_->log : log_).line(text);
+}
+
+void Simulation::evict() {
+    asio::post(strand_, [self = shared_from_this()] {
+        if (self->finished_ || !self->name_.empty()) return;
+        self->finish("let go: newer connections came that have not authenticated either");
+    });
+}
+
+void Simulation::replaced() {
+    asio::post(strand_, [self = shared_from_this()] { self->finish("replaced by a new connection of the same run"); });
 }
 
 void Simulation::read() {
@@ -83,6 +105,7 @@ void Simulation::on_read(size_t bytes) {
     for (;;) {
         net::FrameDecoder::Result r = decoder_.next();
         if (r.status == net::FrameDecoder::Status::need_more) break;
+        ++messages_read_;
         if (r.status == net::FrameDecoder::Status::skipped) {
             reply_error(r.error);
             continue;
@@ -98,15 +121,68 @@ void Simulation::on_read(size_t bytes) {
         if (finished_) return release_buffers();
         if (close_after_write_) return;
     }
+    account_buffered();
+    watch_partial_message();
+    // All simulations together buffer at most max_buffered_bytes of messages under way: past it, a
+    // connection holding more than its share waits (TCP holds its sender back), the others go on.
+    const int receiving = std::max(1, port_->receiving.load());
+    if (port_->buffered.load() > settings_.max_buffered_bytes && counted_ > settings_.max_buffered_bytes / size_t(receiving)) {
+        read_timer_.expires_after(std::chrono::milliseconds(10));
+        read_timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+            if (ec || self->finished_) return;
+            self->on_read(0);
+        });
+        return;
+    }
     read();
 }
 
+void Simulation::account_buffered() {
+    size_t now = decoder_.buffered();
+    if (now != counted_) {
+        if (now > counted_) port_->buffered += now - counted_;
+        else port_->buffered -= counted_ - now;
+        if (counted_ == 0 && now > 0) ++port_->receiving;
+        if (counted_ > 0 && now == 0) --port_->receiving;
+        counted_ = now;
+    }
+}
+
+// A message begun must be complete within message_timeout_ms: a simulation that starts a 64 MiB
+// image and never finishes it would hold the bytes (and its place) for ever.
+void Simulation::watch_partial_message() {
+    if (decoder_.buffered() == 0) {
+        if (partial_since_ != ~uint64_t(0)) message_timer_.cancel();
+        partial_since_ = ~uint64_t(0);
+        return;
+    }
+    if (partial_since_ == messages_read_) return;  // the same message is still under way
+    partial_since_ = messages_read_;
+    message_timer_.expires_after(std::chrono::milliseconds(settings_.message_timeout_ms));
+    message_timer_.async_wait([self = shared_from_this(), started = messages_read_](boost::system::error_code ec) {
+        if (ec || self->finished_ || self->messages_read_ != started || self->decoder_.buffered() == 0) return;
+        self->finish("a message begun " + std::to_string(self->settings_.message_timeout_ms) + " ms ago is still not complete; closed");
+        self->release_buffers();
+    });
+}
+
 void Simulation::reply_error(const std::string& line) {
-    if (errors_logged_++ < 20) log("refused: " + line);
+    log("refused: " + line);
     queue(net::make_error(line));
 }
 
+void Simulation::refuse_and_close(const std::string& line) {
+    reply_error(line);
+    close_after_write_ = true;
+    close_reason_ = "refused: " + line;
+}
+
 void Simulation::handle(net::Message m) {
+    if (!authenticated_) {
+        if (m.id == MessageId::Authenticate) return authenticate(m);
+        return refuse_and_close(net::message_name(m.id) + ": authenticate first (Authenticate with the simulation secret: "
+                                                        "iris-sim --insitu.token or --insitu.tokenfile); closed");
+    }
     if (name_.empty()) {
         if (m.id == MessageId::VisName) return introduce(m);
         if (m.id != MessageId::Error) reply_error(net::message_name(m.id) + ": send VisName first");
@@ -129,6 +205,7 @@ void Simulation::handle(net::Message m) {
     }
     switch (m.id) {
     case MessageId::VisName: reply_error("VisName: already introduced as " + name_); break;
+    case MessageId::Authenticate: reply_error("Authenticate: already authenticated"); break;
     case MessageId::ImageSize: {
         net::ImageSize size = net::decode_image_size(m);
         width_ = size.width;
@@ -170,12 +247,7 @@ void Simulation::handle(net::Message m) {
         broadcast({{"type", "SimState"}, {"value", net::to_json(state_)}});
         break;
     }
-    case MessageId::Error: {
-        std::string line = net::decode_text(m);
-        log("reports: " + line);
-        broadcast(error_json("simulation: " + line));
-        break;
-    }
+    case MessageId::Error: forward_error(net::decode_text(m)); break;
     case MessageId::CloseConnection:
         goodbye_ = true;
         finish("the simulation ended");
@@ -183,6 +255,34 @@ void Simulation::handle(net::Message m) {
     default: break;  // validate() let through only the messages above
     }
     update_summary();
+}
+
+// A simulation's Error lines go to its viewers at most errors_per_s (after a burst), marked as the
+// simulation's (a client tells them from answers to its own messages); the others are counted.
+void Simulation::forward_error(const std::string& line) {
+    log("reports: " + line);
+    if (!error_lines_.take()) {
+        ++errors_left_out_;
+        return;
+    }
+    std::string text = "simulation: " + line;
+    if (errors_left_out_) text += " (" + std::to_string(errors_left_out_) + " earlier errors of the simulation left out)";
+    errors_left_out_ = 0;
+    broadcast({{"type", "Error"}, {"message", net::one_line(text)}, {"source", "simulation"}});
+}
+
+void Simulation::authenticate(const net::Message& m) {
+    net::Authentication a;
+    try {
+        a = net::decode_authenticate(m);
+    } catch (const net::ProtocolError& e) {
+        return refuse_and_close(std::string(e.what()) + "; closed");
+    }
+    if (!net::same_secret(a.secret, settings_.sim_secret))
+        return refuse_and_close("Authenticate: wrong simulation secret (iris-server prints it as sim-token, or writes "
+                                "--sim-token-file); closed");
+    authenticated_ = true;
+    run_ = a.run;
 }
 
 void Simulation::introduce(const net::Message& m) {
@@ -194,12 +294,22 @@ void Simulation::introduce(const net::Message& m) {
         reply_error(e.what());
         return;
     }
-    if (!registry_.claim(name, shared_from_this())) {
-        reply_error("VisName: the name " + name + " is in use by a connected simulation");
-        close_after_write_ = true;
-        close_reason_ = "refused: the name " + name + " is in use";
-        return;
+    slot_ = port_->authenticated.take();
+    if (!slot_)
+        return refuse_and_close("VisName: " + std::to_string(port_->authenticated.max()) +
+                                " simulations are connected, the most this server takes; closed");
+    std::shared_ptr<Simulation> old;
+    switch (registry_.claim(name, shared_from_this(), run_, &old)) {
+    case Registry::Claim::taken: break;
+    case Registry::Claim::taken_back:
+        // The same run again: its old connection was lost without the server noticing yet.
+        if (old) old->replaced();
+        break;
+    case Registry::Claim::in_use:
+        slot_.reset();
+        return refuse_and_close("VisName: the name " + name + " is in use by a connected simulation; closed");
     }
+    port_->probation.leave(this);
     name_ = name;
     decoder_.set_limit(net::kMaxImagePayload);
     update_summary();
@@ -208,7 +318,12 @@ void Simulation::introduce(const net::Message& m) {
 }
 
 void Simulation::on_frame(const net::Message& m) {
-    net::ImageView view = net::decode_image(m);
+    net::ImageView view = net::decode_image(m);  // the header, and the file's structure
+    if (settings_.frame_check == net::FrameCheck::decode)
+        if (std::string problem = net::encoded_image_problem(view.bytes, view.header.format, view.header.width, view.header.height,
+                                                             net::FrameCheck::decode);
+            !problem.empty())
+            throw net::ProtocolError("Image: " + problem);
     auto now = std::chrono::steady_clock::now();
     frame_times_.push_back(now);
     while (!frame_times_.empty() && now - frame_times_.front() > std::chrono::seconds(1)) frame_times_.pop_front();
@@ -294,6 +409,9 @@ void Simulation::finish(const std::string& why) {
     slot_.reset();
     preview_timer_.cancel();
     introduction_timer_.cancel();
+    message_timer_.cancel();
+    read_timer_.cancel();
+    port_->probation.leave(this);
     boost::system::error_code ec;
     socket_.shutdown(tcp::socket::shutdown_both, ec);
     socket_.close(ec);
@@ -306,6 +424,7 @@ void Simulation::finish(const std::string& why) {
 void Simulation::release_buffers() {
     std::vector<uint8_t>().swap(read_buffer_);
     decoder_ = net::FrameDecoder();
+    account_buffered();
 }
 
 void Simulation::stop() {
@@ -402,11 +521,15 @@ void Simulation::request_image(std::shared_ptr<Viewer> viewer, std::string forma
         if (self->finished_ || self->name_.empty()) return self->send_to(viewer, error_json("RequestImage: the simulation is not connected"));
         auto now = std::chrono::steady_clock::now();
         std::erase_if(self->requests_, [&](const auto& r) {
-            return r.second.viewer.expired() || now - r.second.at > std::chrono::milliseconds(self->settings_.request_timeout_ms);
+            return r.second.viewer.expired() || now - r.second.at > std::chrono::milliseconds(self->settings_.image_request_timeout_ms);
         });
         for (auto& [id, waiting] : self->requests_)
             if (waiting.viewer.lock() == viewer) return self->send_to(viewer, error_json("RequestImage: an image requested earlier is still on its way"));
         if (self->requests_.size() >= 1024) return self->send_to(viewer, error_json("RequestImage: too many requests waiting"));
+        // Watchers together make the cluster render at most watcher_images_per_s extra frames.
+        if (!viewer->may_steer() && !self->watcher_images_.take())
+            return self->send_to(viewer, error_json("RequestImage: watchers of this simulation asked for too many images; try again in " +
+                                                    std::to_string(self->watcher_images_.wait_ms()) + " ms"));
         uint32_t id = self->next_request_++;
         if (self->next_request_ == 0) self->next_request_ = 1;
         self->requests_[id] = {viewer, now};

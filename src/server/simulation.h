@@ -22,6 +22,7 @@
 #include "core/scene.h"
 #include "net/framing.h"
 #include "net/payloads.h"
+#include "server/limits.h"
 #include "server/registry.h"
 #include "server/settings.h"
 #include "server/viewer.h"
@@ -31,13 +32,35 @@ namespace iris::server {
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 
+class Simulation;
+
+// What the simulation port's connections share: the places of authenticated simulations, the
+// connections that have not authenticated yet (oldest let go first), the bytes of messages being
+// received by all of them, and one log for everything said about unauthenticated peers.
+struct SimulationPort {
+    explicit SimulationPort(const Settings& s)
+        : authenticated(s.max_simulations),
+          probation(size_t(std::max(1, s.max_unauthenticated)), size_t(std::max(1, s.unauthenticated_per_peer))),
+          log(s.log_lines_per_s, s.log_burst) {}
+    ConnectionLimit authenticated;
+    Probation<Simulation> probation;
+    std::atomic<size_t> buffered{0};
+    std::atomic<int> receiving{0};  // connections with a message under way
+    LogLimiter log;
+};
+
 class Simulation : public std::enable_shared_from_this<Simulation> {
 public:
-    // `slot` is this connection's place under the server's connection limit, held for its life.
-    Simulation(tcp::socket socket, Registry& registry, const Settings& settings, std::shared_ptr<void> slot = nullptr);
+    // `port` may be null (a connection of its own, as in tests of the parts): then the limits of a
+    // port of its own apply.
+    Simulation(tcp::socket socket, Registry& registry, const Settings& settings, std::shared_ptr<SimulationPort> port = nullptr);
     void start();
     // Server shutdown: tell the simulation (CloseConnection), then close.
     void stop();
+    // A newer unauthenticated connection took this one's place: let go (unless it authenticated meanwhile).
+    void evict();
+    // A new connection of the same run took the name back (its old connection was lost unnoticed).
+    void replaced();
 
     // From viewers, any thread.
     void attach(std::shared_ptr<Viewer> viewer);
@@ -49,13 +72,18 @@ public:
     SimulationSummary summary() const;
 
     static constexpr size_t kMaxQueuedBytes = 16u << 20;  // to the simulation, before refusing steering
-    static constexpr size_t kMaxSources = 256;
+    static constexpr size_t kMaxSources = 64;             // of at most net::kMaxSourceBytes each
 
 private:
     void read();
     void on_read(size_t bytes);
+    void account_buffered();
+    void watch_partial_message();
     void handle(net::Message message);
+    void authenticate(const net::Message& message);
     void introduce(const net::Message& message);
+    void refuse_and_close(const std::string& line);
+    void forward_error(const std::string& line);
     void on_frame(const net::Message& message);
     void queue(const net::Message& message);
     void write();
@@ -70,13 +98,24 @@ private:
     void update_summary();
     void log(const std::string& line);
 
-    std::shared_ptr<void> slot_;
+    std::shared_ptr<SimulationPort> port_;
+    std::shared_ptr<void> slot_;  // among the authenticated simulations, from VisName on
     tcp::socket socket_;
     asio::strand<asio::any_io_executor> strand_;
     Registry& registry_;
     const Settings& settings_;
     asio::steady_timer preview_timer_;
-    asio::steady_timer introduction_timer_;  // a connection that never names itself is let go
+    asio::steady_timer introduction_timer_;  // a connection that never authenticates and names itself is let go
+    asio::steady_timer message_timer_;       // a message begun must be complete within Settings::message_timeout_ms
+    asio::steady_timer read_timer_;          // reading waits here while the port's buffer budget is spent
+    uint64_t messages_read_ = 0;             // whole messages taken from the stream so far
+    uint64_t partial_since_ = ~uint64_t(0);  // messages_read_ when the timer was armed for a partial one
+    size_t counted_ = 0;                     // this connection's bytes in port_->buffered
+    bool authenticated_ = false;
+    uint64_t run_ = 0;                       // of Authenticate: the run this connection belongs to
+    LogLimiter log_;
+    TokenBucket error_lines_, watcher_images_;
+    uint64_t errors_left_out_ = 0;
 
     // Both are given back once the connection is finished and no read is under way: a finished
     // simulation lives on while a viewer keeps its session (a browser tab left open).
@@ -113,7 +152,6 @@ private:
     uint32_t next_request_ = 1;
     int quality_;
     bool adaptive_ = true, previewing_ = false;
-    uint64_t errors_logged_ = 0;
 
     mutable std::mutex summary_mutex_;
     SimulationSummary summary_;

@@ -30,7 +30,7 @@ run_sim() {
   mkdir -p "$work/out-$name"
   mpirun --oversubscribe -np "$ranks" "$build/apps/iris-sim" --scenario "${scenario:-lwfa}" -d 1 "$ranks" 1 -g 16 64 16 -s "$steps" \
     --output "$work/out-$name" --diag "$work/diag-$name.csv" --diag.period 1 --insitu.period 1 \
-    --insitu.serverport "$sim_port" --insitu.name "$name" --insitu.imagewidth "$width" --insitu.imageheight "$height" \
+    --insitu.serverport "$sim_port" --insitu.tokenfile "$sim_token_file" --insitu.name "$name" --insitu.imagewidth "$width" --insitu.imageheight "$height" \
     "$@" > "$work/sim-$name.log" 2>&1 &
   sim_pid=$!
   pids+=($sim_pid)

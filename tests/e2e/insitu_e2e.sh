@@ -21,7 +21,7 @@ start_server "$build" "$work" e2e-token
 
 mkdir -p "$work/trace" "$work/output"
 mpirun --oversubscribe -np 4 "$build/apps/iris-sim" --scenario lwfa -d 1 4 1 -g 16 64 16 -s 100000 \
-  --output "$work/output" --insitu.period 1 --insitu.serverport "$sim_port" --insitu.name e2e \
+  --output "$work/output" --insitu.period 1 --insitu.serverport "$sim_port" --insitu.tokenfile "$sim_token_file" --insitu.name e2e \
   --insitu.imagewidth 160 --insitu.imageheight 120 --insitu.trace "$work/trace" > "$sim_log" 2>&1 &
 pids+=($!)
 

@@ -17,7 +17,7 @@ fail() {
 start_server "$build" "$work" output-token
 out=$work/not/yet/there
 "$build/apps/iris-sim" --scenario lwfa -g 16 64 16 -s 1000000 --ppc 1 --output "$out" --insitu.period 1 \
-  --insitu.serverport "$sim_port" --insitu.name out --insitu.imagewidth 64 --insitu.imageheight 48 > "$work/sim.log" 2>&1 &
+  --insitu.serverport "$sim_port" --insitu.tokenfile "$sim_token_file" --insitu.name out --insitu.imagewidth 64 --insitu.imageheight 48 > "$work/sim.log" 2>&1 &
 pids+=($!)
 # The patience for what never comes (a written cut-off, not a speed bound): 60 s.
 for _ in $(seq 600); do client list 2> /dev/null | grep -q '^out ' && break; sleep 0.1; done

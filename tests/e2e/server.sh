@@ -1,10 +1,12 @@
 # Sourced by the end-to-end tests: a fresh WORK folder, cleanup of every started process, and
 # iris-server on free loopback ports. Sets server, sim_port, http_port, server_pid and client()
 # (steering with TOKEN). `server_prefix` (an array, e.g. (taskset -c 1)) runs the server under a
-# command; `launch_server SIM_PORT HTTP_PORT` starts it again on given ports (a restart).
+# command; `launch_server SIM_PORT HTTP_PORT` starts it again on given ports (a restart). The
+# simulation secret is in $sim_token_file (the same across restarts): iris-sim --insitu.tokenfile.
 #   start_server BUILD WORK TOKEN
 pids=()
 server_prefix=()
+server_args=()  # more flags for iris-server
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   wait 2> /dev/null || true
@@ -13,7 +15,9 @@ trap cleanup EXIT
 launch_server() {
   local log=$server_work/server.log
   [ -f "$log" ] && cat "$log" >> "$server_work/server.log.old"
-  "${server_prefix[@]}" "$server_build/apps/iris-server" --sim-port "$1" --http-port "$2" --token "$client_token" > "$log" 2>&1 &
+  sim_token_file=$server_work/sim-token
+  "${server_prefix[@]}" "$server_build/apps/iris-server" --sim-port "$1" --http-port "$2" --token "$client_token" \
+    --sim-token-file "$sim_token_file" ${server_args[@]+"${server_args[@]}"} > "$log" 2>&1 &
   server_pid=$!
   pids+=($server_pid)
   for _ in $(seq 100); do grep -q '^http-port' "$log" && break; sleep 0.1; done

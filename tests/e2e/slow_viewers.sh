@@ -19,7 +19,7 @@ run_sim() {  # name -> seconds the run took
   local start end
   start=$(date +%s.%N)
   mpirun --oversubscribe -np 2 "$build/apps/iris-sim" --scenario lwfa -d 1 2 1 -g 16 64 16 -s "$steps" \
-    --output "$work" --insitu.period 1 --insitu.serverport "$sim_port" --insitu.name "$1" \
+    --output "$work" --insitu.period 1 --insitu.serverport "$sim_port" --insitu.tokenfile "$sim_token_file" --insitu.name "$1" \
     --insitu.imagewidth 160 --insitu.imageheight 120 > "$work/$1.log" 2>&1 || fail "simulation $1 failed"
   end=$(date +%s.%N)
   awk "BEGIN {print $end - $start}"

@@ -66,7 +66,7 @@ mkdir -p "$work/output" "$work/trace"
 echo '{"sources": [{"transfer_function": {"colormap": "viridis", "opacity": 0.2}}]}' > "$work/scene.json"
 "${sim_pin[@]}" mpirun --bind-to none --oversubscribe -np 4 "$build/apps/iris-sim" --scenario lwfa -d 1 4 1 -g 16 64 16 \
   -s 1000000 --output "$work/output" --diag "$work/diag.csv" --diag.period 1 --insitu.period 1 \
-  --insitu.serverport "$sim_port" --insitu.name soak --insitu.imagewidth 160 --insitu.imageheight 120 \
+  --insitu.serverport "$sim_port" --insitu.tokenfile "$sim_token_file" --insitu.name soak --insitu.imagewidth 160 --insitu.imageheight 120 \
   --insitu.trace "$work/trace" --insitu.scene "$work/scene.json" > "$work/sim.log" 2>&1 &
 sim_pid=$!
 pids+=($sim_pid)

@@ -1,11 +1,11 @@
 # The message layer, the server and the clients: real sockets on loopback only.
-add_executable(iris_net_tests test_framing.cpp test_payloads.cpp test_sim_link.cpp)
+add_executable(iris_net_tests test_framing.cpp test_payloads.cpp test_sim_link.cpp test_secret.cpp)
 target_include_directories(iris_net_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(iris_net_tests PRIVATE iris_net GTest::gtest_main)
 add_test(NAME net COMMAND iris_net_tests)
 set_tests_properties(net PROPERTIES LABELS "cpu;threads" TIMEOUT 120)
 
-add_executable(iris_server_tests test_server.cpp test_malformed.cpp)
+add_executable(iris_server_tests test_server.cpp test_malformed.cpp test_attacks.cpp)
 target_include_directories(iris_server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(iris_server_tests PRIVATE iris_server GTest::gtest_main)
 add_test(NAME server COMMAND iris_server_tests)

@@ -21,7 +21,7 @@ if "$server" --bogus 2> "$work/err"; then fail "server accepted --bogus"; fi
 if "$client" --server http://127.0.0.1:1 2> "$work/err"; then fail "client without command"; fi
 [ "$(wc -l < "$work/err")" = 1 ] || fail "client bad flag: not one line"
 
-"$server" --sim-port 0 --http-port 0 --token clitoken > "$work/out" 2> "$work/log" &
+"$server" --sim-port 0 --http-port 0 --token clitoken --sim-token-file "$work/sim-token" > "$work/out" 2> "$work/log" &
 server_pid=$!
 for _ in $(seq 100); do grep -q '^url ' "$work/out" && break; sleep 0.05; done
 sim_port=$(awk '$1 == "sim-port" {print $2}' "$work/out")
@@ -31,7 +31,7 @@ grep -q '^token clitoken$' "$work/out" || fail "token line"
 url=http://127.0.0.1:$http_port
 
 "$sim" --scenario lwfa -g 16 64 16 -s 1000000 --quiet --output "$work" --insitu.period 1 \
-  --insitu.serverport "$sim_port" --insitu.name clisim --insitu.imagewidth 96 --insitu.imageheight 64 &
+  --insitu.serverport "$sim_port" --insitu.tokenfile "$work/sim-token" --insitu.name clisim --insitu.imagewidth 96 --insitu.imageheight 64 &
 sim_pid=$!
 for _ in $(seq 300); do "$client" --server "$url" list | grep -q '^clisim ' && break; sleep 0.1; done
 "$client" --server "$url" list | grep -q '^clisim 96x64 step [0-9]* running' || fail "list"

@@ -26,12 +26,15 @@ bool eventually(F condition, std::chrono::milliseconds timeout = 5000ms) {
     return condition();
 }
 
+constexpr const char* kSimSecret = "sim-secret";  // what the test simulations present (Authenticate)
+
 inline server::Settings test_settings() {
     server::Settings s;
     s.sim_port = 0;
     s.http_port = 0;
     s.info_port = 0;
     s.token = "secret";
+    s.sim_secret = kSimSecret;
     return s;
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "net/framing.h"
+#include "net/payloads.h"
 
 namespace iris::test {
 
@@ -52,18 +53,32 @@ private:
 class Peer {
 public:
     explicit Peer(int fd) : fd_(fd) {}
-    static Peer connect_to(uint16_t port) {
+    // From `source` (any of 127.0.0.0/8: on loopback every such address is this host, so that a
+    // test can be many peers), to 127.0.0.1:port. Throws when the connection is refused.
+    static Peer connect_to(uint16_t port, const char* source = nullptr) {
         int fd = socket(AF_INET, SOCK_STREAM, 0);
+        if (source) {
+            sockaddr_in from{};
+            from.sin_family = AF_INET;
+            inet_pton(AF_INET, source, &from.sin_addr);
+            if (bind(fd, reinterpret_cast<sockaddr*>(&from), sizeof from) != 0) {
+                ::close(fd);
+                throw std::runtime_error("Peer: cannot bind to the source address");
+            }
+        }
         sockaddr_in a{};
         a.sin_family = AF_INET;
         a.sin_port = htons(port);
         a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-        if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("Peer: cannot connect");
+        if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+            ::close(fd);
+            throw std::runtime_error("Peer: cannot connect");
+        }
         int one = 1;
         setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
         return Peer(fd);
     }
-    Peer(Peer&& o) noexcept : fd_(o.fd_), decoder_(std::move(o.decoder_)) { o.fd_ = -1; }
+    Peer(Peer&& o) noexcept : fd_(o.fd_), closed_(o.closed_), head_(std::move(o.head_)), decoder_(std::move(o.decoder_)) { o.fd_ = -1; }
     ~Peer() { close(); }
     void close() {
         if (fd_ >= 0) ::close(fd_);
@@ -82,6 +97,10 @@ public:
         return true;
     }
     bool send(const net::Message& m) { return send_bytes(net::encode_frame(m)); }
+    // A simulation's introduction as the plugin's link begins it: Authenticate, then VisName.
+    bool introduce(const std::string& name, const std::string& secret = "sim-secret", uint64_t run = 1) {
+        return send(net::make_authenticate({run, secret})) && send(net::make_text(net::MessageId::VisName, name));
+    }
 
     // The next whole message, or nothing when the peer closed or `timeout` passed.
     std::optional<net::Message> receive(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
@@ -113,6 +132,25 @@ public:
         }
         return std::nullopt;
     }
+    // Text sent as is (an HTTP request); then the first line of the answer, "" when none came.
+    std::string ask(const std::string& text, std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+        if (!text.empty() && !send_bytes(std::vector<uint8_t>(text.begin(), text.end()))) return "";
+        std::string got;
+        auto deadline = std::chrono::steady_clock::now() + timeout;
+        while (got.find("\r\n\r\n") == std::string::npos) {
+            auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+            pollfd p{fd_, POLLIN, 0};
+            if (left.count() <= 0 || ::poll(&p, 1, int(left.count())) <= 0) break;
+            char buffer[4096];
+            ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+            if (n <= 0) break;
+            got.append(buffer, size_t(n));
+            head_ = got;
+        }
+        return got.substr(0, got.find("\r\n"));
+    }
+    // What ask() read: the answer's first bytes (its headers, usually).
+    const std::string& head() const { return head_; }
     // Whether the other side closed the connection (reads until EOF or timeout).
     bool closed_by_peer(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
         auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -126,6 +164,7 @@ public:
 private:
     int fd_ = -1;
     bool closed_ = false;
+    std::string head_;
     net::FrameDecoder decoder_;
 };
 

@@ -58,7 +58,8 @@ size_t resident_bytes() {
 
 TEST_F(Malformed, FromTheSimulationSide) {
     Peer sim = Peer::connect_to(server->sim_port());
-    // Nothing before VisName.
+    // Nothing before VisName (once authenticated: before that, nothing at all, see SimulationPortNeedsTheSecret).
+    sim.send(net::make_authenticate({7, kSimSecret}));
     sim.send(net::make_time_step(1));
     EXPECT_NE(error_from(sim).find("VisName first"), std::string::npos);
     sim.send(net::make_text(MessageId::VisName, "bad name!"));
@@ -87,7 +88,7 @@ TEST_F(Malformed, FromTheSimulationSide) {
     add(framed(MessageId::Image, {1, 2}), "Image");
     add(net::encode_frame(net::make_image(json{{"step", 1}, {"width", 8}, {"height", 8}, {"format", "jpeg"}, {"bytes", 3}},
                                           std::vector<uint8_t>{1, 2, 3})),
-        "not a jpeg");
+        "no JPEG start marker");
     add(net::encode_frame(net::make_text(MessageId::AvailableDataSource, "")), "empty");
     add(net::encode_frame(net::make_text(MessageId::VisName, "again")), "already");
     for (auto& c : cases) {
@@ -107,7 +108,7 @@ TEST_F(Malformed, FromTheSimulationSide) {
     // A frame cut short by a vanishing simulation.
     {
         Peer cut = Peer::connect_to(server->sim_port());
-        cut.send(net::make_text(MessageId::VisName, "cut"));
+        cut.introduce("cut");
         std::vector<uint8_t> bytes = net::encode_frame(net::make_vec3(MessageId::BackgroundColor, {0, 0, 0}));
         bytes.resize(bytes.size() - 5);
         cut.send_bytes(bytes);
@@ -116,7 +117,7 @@ TEST_F(Malformed, FromTheSimulationSide) {
     TestSimulation holder(server->sim_port(), "taken");
     ASSERT_TRUE(eventually([&] { return listed("taken"); }));
     Peer twin = Peer::connect_to(server->sim_port());
-    twin.send(net::make_text(MessageId::VisName, "taken"));
+    twin.introduce("taken", kSimSecret, 99);  // another run than the holder's
     EXPECT_NE(error_from(twin).find("in use"), std::string::npos);
     EXPECT_TRUE(twin.closed_by_peer());
     expect_serving(*this, "after-sim-faults");
@@ -184,7 +185,7 @@ TEST_F(Malformed, HttpRequests) {
     EXPECT_EQ(status, 200);
     // Headers over 64 KiB: answered and closed, nothing buffered beyond the limit.
     Peer raw = Peer::connect_to(server->http_port());
-    std::string request = "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(100000, 'a') + "\r\n\r\n";
+    std::string request = "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Big: " + std::string(100000, 'a') + "\r\n\r\n";
     raw.send_bytes(std::vector<uint8_t>(request.begin(), request.end()));
     char reply[256] = {};
     ssize_t n = ::recv(raw.fd(), reply, sizeof reply - 1, 0);
@@ -212,14 +213,14 @@ TEST_F(Malformed, StalledClientDoesNotGrowMemoryOrStallOthers) {
     std::vector<uint8_t> frame = net::encode_frame(net::make_image(hdr, jpeg));
 
     Peer sim = Peer::connect_to(server->sim_port());
-    sim.send(net::make_text(MessageId::VisName, "heavy"));
+    sim.introduce("heavy");
     sim.send(net::make_image_size({uint32_t(w), uint32_t(h)}));
     ASSERT_TRUE(eventually([&] { return listed("heavy"); }));
     // The stalled client: a WebSocket handshake, then it never reads again.
     Peer stalled = Peer::connect_to(server->http_port());
     int small = 4096;
     setsockopt(stalled.fd(), SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-    std::string upgrade = "GET /ws?sim=heavy HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+    std::string upgrade = "GET /ws?sim=heavy HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
                           "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n";
     stalled.send_bytes(std::vector<uint8_t>(upgrade.begin(), upgrade.end()));
     std::atomic<bool> done{false};
@@ -270,9 +271,16 @@ TEST_F(Malformed, ConnectionsBeyondTheLimitAreClosed) {
     for (int i = 0; i < 3; ++i) held.push_back(Peer::connect_to(server->http_port()));
     Peer over = Peer::connect_to(server->http_port());
     EXPECT_TRUE(over.closed_by_peer(2000ms));
+    // Simulations: their places are taken from VisName on (before it, docs/SECURITY.md: probation).
     std::vector<Peer> sims;
-    for (int i = 0; i < 2; ++i) sims.push_back(Peer::connect_to(server->sim_port()));
+    for (int i = 0; i < 2; ++i) {
+        sims.push_back(Peer::connect_to(server->sim_port()));
+        ASSERT_TRUE(sims.back().introduce("limit-" + std::to_string(i), kSimSecret, uint64_t(10 + i)));
+        ASSERT_TRUE(sims.back().receive(MessageId::StreamSettings).has_value());
+    }
     Peer sim_over = Peer::connect_to(server->sim_port());
+    ASSERT_TRUE(sim_over.introduce("limit-over", kSimSecret, 20));
+    EXPECT_NE(error_from(sim_over).find("simulations are connected"), std::string::npos);
     EXPECT_TRUE(sim_over.closed_by_peer(2000ms));
     held.clear();  // slots come back as connections close
     sims.clear();
@@ -295,7 +303,7 @@ TEST_F(Malformed, UnnamedConnectionMayNotSendImages) {
     EXPECT_TRUE(stranger.closed_by_peer());
     // Once named, the same header only waits for its bytes.
     Peer named = Peer::connect_to(server->sim_port());
-    named.send(net::make_text(MessageId::VisName, "named"));
+    named.introduce("named");
     ASSERT_TRUE(eventually([&] { return listed("named"); }));
     ASSERT_TRUE(named.send_bytes(header(uint32_t(MessageId::Image), net::kMaxPayload + 1)));
     EXPECT_FALSE(named.closed_by_peer(500ms));
@@ -308,7 +316,7 @@ TEST_F(Malformed, SilentSimulationConnectionIsLetGo) {
     start(s);
     Peer silent = Peer::connect_to(server->sim_port());
     Peer named = Peer::connect_to(server->sim_port());
-    named.send(net::make_text(MessageId::VisName, "prompt"));
+    named.introduce("prompt");
     EXPECT_TRUE(silent.closed_by_peer(3000ms));
     EXPECT_FALSE(named.closed_by_peer(500ms));
     EXPECT_TRUE(listed("prompt"));

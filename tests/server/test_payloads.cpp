@@ -4,7 +4,11 @@
 
 #include <cmath>
 #include <cstring>
+#include <chrono>
+#include <cstdio>
 #include <limits>
+#include <random>
+#include <tuple>
 
 #include "net/image_codec.h"
 #include "net/json_messages.h"
@@ -53,7 +57,8 @@ TEST(Messages, NamesRoundTrip) {
     for (uint32_t id = 0; id < kMessageIdCount; ++id) EXPECT_EQ(uint32_t(*message_id(message_name(id))), id);
     EXPECT_EQ(message_name(MessageId::CameraPosition), "CameraPosition");
     EXPECT_FALSE(message_id("Camera"));
-    EXPECT_EQ(message_name(35), "id 35");
+    EXPECT_EQ(message_name(35), "Authenticate");
+    EXPECT_EQ(message_name(36), "id 36");
 }
 
 TEST(Payloads, Vec3RejectsSizeAndNonFinite) {
@@ -236,4 +241,157 @@ TEST(ImageCodec, JpegAndPngRoundTrip) {
     EXPECT_THROW(encode_jpeg(rgb.data(), 97, 61, 0), iris::Error);
     EXPECT_THROW(decode_rgb(std::vector<uint8_t>{0xff, 0xd8, 0, 1, 2}), iris::Error);
     EXPECT_THROW(decode_rgb(std::vector<uint8_t>{1, 2, 3}), iris::Error);
+}
+
+namespace {
+size_t find_marker(const std::vector<uint8_t>& b, uint8_t marker) {
+    for (size_t i = 0; i + 1 < b.size(); ++i)
+        if (b[i] == 0xff && b[i + 1] == marker) return i;
+    return std::string::npos;
+}
+// The PNG's chunks as (offset, length, type).
+std::vector<std::tuple<size_t, uint32_t, std::string>> png_chunks(const std::vector<uint8_t>& b) {
+    std::vector<std::tuple<size_t, uint32_t, std::string>> out;
+    for (size_t i = 8; i + 12 <= b.size();) {
+        uint32_t n = uint32_t(b[i]) << 24 | uint32_t(b[i + 1]) << 16 | uint32_t(b[i + 2]) << 8 | b[i + 3];
+        out.emplace_back(i, n, std::string(b.begin() + long(i) + 4, b.begin() + long(i) + 8));
+        i += 12 + n;
+    }
+    return out;
+}
+}  // namespace
+
+// What the server checks of a frame before forwarding it (docs/SECURITY.md): the file's structure
+// always, a whole decode with --check-frames decode.
+TEST(ImageChecks, JpegStructure) {
+    std::vector<uint8_t> rgb = gradient(64, 48);
+    std::vector<uint8_t> good = encode_jpeg(rgb.data(), 64, 48, 80);
+    EXPECT_EQ(encoded_image_problem(good, "jpeg", 64, 48), "");
+    EXPECT_EQ(encoded_image_problem(good, "jpeg", 64, 48, FrameCheck::decode), "");
+    EXPECT_NE(encoded_image_problem(good, "jpeg", 65, 48).find("64x48"), std::string::npos);
+    EXPECT_NE(encoded_image_problem(good, "png", 64, 48), "");
+    // Cut short: no end marker.
+    std::vector<uint8_t> cut(good.begin(), good.end() - 2);
+    EXPECT_NE(encoded_image_problem(cut, "jpeg", 64, 48).find("end"), std::string::npos);
+    // Trailing bytes after the end marker.
+    std::vector<uint8_t> trailing = good;
+    trailing.push_back(0);
+    EXPECT_NE(encoded_image_problem(trailing, "jpeg", 64, 48), "");
+    // A tiny file claiming 8192 x 8192: the headers without any scan.
+    size_t sos = find_marker(good, 0xda), sof = find_marker(good, 0xc0);
+    ASSERT_NE(sos, std::string::npos);
+    ASSERT_NE(sof, std::string::npos);
+    std::vector<uint8_t> bomb(good.begin(), good.begin() + long(sos));
+    bomb[sof + 5] = 0x20, bomb[sof + 6] = 0x00, bomb[sof + 7] = 0x20, bomb[sof + 8] = 0x00;  // 8192 x 8192
+    bomb.push_back(0xff), bomb.push_back(0xd9);
+    EXPECT_NE(encoded_image_problem(bomb, "jpeg", 8192, 8192).find("before any scan"), std::string::npos);
+    // Random scan data: a 0xff followed by what is no marker.
+    std::vector<uint8_t> noisy = good;
+    size_t data = sos + 2 + (size_t(noisy[sos + 2]) << 8 | noisy[sos + 3]);
+    for (size_t i = data; i + 2 < noisy.size(); ++i) noisy[i] = uint8_t(i * 37 + 11);
+    EXPECT_NE(encoded_image_problem(noisy, "jpeg", 64, 48), "");
+    // Scan data without any 0xff has the structure; only decoding finds it broken.
+    std::vector<uint8_t> garbage = good;
+    std::mt19937 random(5);
+    for (size_t i = data; i + 2 < garbage.size(); ++i) garbage[i] = uint8_t(random() % 255);
+    EXPECT_EQ(encoded_image_problem(garbage, "jpeg", 64, 48), "");
+    EXPECT_NE(encoded_image_problem(garbage, "jpeg", 64, 48, FrameCheck::decode), "");
+    // No quantisation tables; a segment length past the end; not a JPEG at all.
+    std::vector<uint8_t> no_tables = good;
+    for (size_t dqt; (dqt = find_marker(no_tables, 0xdb)) != std::string::npos;) no_tables[dqt + 1] = 0xfe;  // each DQT a comment
+    EXPECT_NE(encoded_image_problem(no_tables, "jpeg", 64, 48).find("quantisation"), std::string::npos);
+    std::vector<uint8_t> long_segment = good;
+    long_segment[4] = 0xff;
+    EXPECT_NE(encoded_image_problem(long_segment, "jpeg", 64, 48).find("past the end"), std::string::npos);
+    EXPECT_NE(encoded_image_problem(std::vector<uint8_t>{1, 2, 3, 4}, "jpeg", 64, 48), "");
+}
+
+TEST(ImageChecks, PngStructure) {
+    std::vector<uint8_t> rgb = gradient(64, 48);
+    std::vector<uint8_t> good = encode_png(rgb.data(), 64, 48);
+    EXPECT_EQ(encoded_image_problem(good, "png", 64, 48), "");
+    EXPECT_EQ(encoded_image_problem(good, "png", 64, 48, FrameCheck::decode), "");
+    EXPECT_NE(encoded_image_problem(good, "png", 64, 49).find("64x48"), std::string::npos);
+    auto chunks = png_chunks(good);
+    // Without image data: IHDR and IEND only.
+    std::vector<uint8_t> empty(good.begin(), good.begin() + 8);
+    for (auto& [at, n, type] : chunks)
+        if (type != "IDAT") empty.insert(empty.end(), good.begin() + long(at), good.begin() + long(at + 12 + n));
+    EXPECT_NE(encoded_image_problem(empty, "png", 64, 48).find("no image data"), std::string::npos);
+    // A flipped bit anywhere in a chunk fails its CRC.
+    std::vector<uint8_t> flipped = good;
+    flipped[std::get<0>(chunks.back()) - 20] ^= 4;
+    EXPECT_NE(encoded_image_problem(flipped, "png", 64, 48).find("CRC"), std::string::npos);
+    // Bytes after IEND; cut before IEND; an unknown critical chunk.
+    std::vector<uint8_t> trailing = good;
+    trailing.push_back(0);
+    EXPECT_NE(encoded_image_problem(trailing, "png", 64, 48).find("after IEND"), std::string::npos);
+    std::vector<uint8_t> cut(good.begin(), good.end() - 12);
+    EXPECT_NE(encoded_image_problem(cut, "png", 64, 48).find("IEND"), std::string::npos);
+    // A claim of 8192 x 8192 in IHDR (with its CRC fixed up) for 64 x 48 of data: the size is the
+    // frame header's, so only decoding finds the data short.
+    std::vector<uint8_t> bomb = good;
+    bomb[16] = 0, bomb[17] = 0, bomb[18] = 0x20, bomb[19] = 0;
+    bomb[20] = 0, bomb[21] = 0, bomb[22] = 0x20, bomb[23] = 0;
+    uint32_t c = 0xffffffffu;
+    for (size_t i = 12; i < 12 + 17; ++i) {
+        c ^= bomb[i];
+        for (int k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+    }
+    c ^= 0xffffffffu;
+    bomb[29] = uint8_t(c >> 24), bomb[30] = uint8_t(c >> 16), bomb[31] = uint8_t(c >> 8), bomb[32] = uint8_t(c);
+    EXPECT_EQ(encoded_image_problem(bomb, "png", 8192, 8192), "");
+    EXPECT_NE(encoded_image_problem(bomb, "png", 8192, 8192, FrameCheck::decode), "");
+}
+
+// What the checks cost per frame, printed for docs/SECURITY.md (not asserted: a measurement).
+TEST(ImageChecks, CostPerFrame) {
+    const int w = 1024, h = 768;
+    std::vector<uint8_t> rgb(size_t(w) * h * 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            uint8_t* p = &rgb[(size_t(y) * w + x) * 3];
+            p[0] = uint8_t((x * x + y) >> 4), p[1] = uint8_t(y * 3 + x / 7), p[2] = uint8_t((x ^ y) * 5);
+        }
+    for (const char* format : {"jpeg", "png"}) {
+        std::vector<uint8_t> bytes = std::string(format) == "png" ? encode_png(rgb.data(), w, h) : encode_jpeg(rgb.data(), w, h, 85);
+        for (FrameCheck check : {FrameCheck::structure, FrameCheck::decode}) {
+            const int rounds = check == FrameCheck::structure ? 50 : 5;
+            auto start = std::chrono::steady_clock::now();
+            for (int i = 0; i < rounds; ++i) ASSERT_EQ(encoded_image_problem(bytes, format, w, h, check), "");
+            double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / rounds;
+            std::printf("check %s of a %dx%d %s of %zu bytes: %.3f ms\n", check == FrameCheck::structure ? "structure" : "decode",
+                        w, h, format, bytes.size(), ms);
+        }
+    }
+}
+
+TEST(Payloads, AuthenticateCarriesTheRunAndASecretThatIsNeverQuoted) {
+    Message m = make_authenticate({42, "s3cret-value"});
+    Authentication a = decode_authenticate(m);
+    EXPECT_EQ(a.run, 42u);
+    EXPECT_EQ(a.secret, "s3cret-value");
+    EXPECT_NO_THROW(validate(m, Sender::simulation));
+    EXPECT_THROW(validate(m, Sender::server), ProtocolError);
+    EXPECT_THROW(decode_authenticate(make_authenticate({1, ""})), ProtocolError);
+    EXPECT_THROW(decode_authenticate(make_authenticate({1, std::string(kMaxSecretBytes + 1, 'a')})), ProtocolError);
+    EXPECT_THROW(decode_authenticate(raw(MessageId::Authenticate, {1, 2, 3})), ProtocolError);
+    try {
+        decode_authenticate(make_authenticate({1, "my secret"}));
+        FAIL() << "a secret with a space was taken";
+    } catch (const ProtocolError& e) {
+        EXPECT_EQ(std::string(e.what()).find("my secret"), std::string::npos) << e.what();
+    }
+    // No WebSocket form either way: the secret never reaches a browser.
+    EXPECT_THROW(message_to_json(m), ProtocolError);
+    EXPECT_THROW(message_from_json(json::parse(R"({"type": "Authenticate", "value": "x"})")), ProtocolError);
+}
+
+TEST(Payloads, SourceNamesAndScenesAreBoundedInBytes) {
+    EXPECT_NO_THROW(decode_text(make_text(MessageId::AvailableDataSource, std::string(kMaxSourceBytes, 'a'))));
+    EXPECT_THROW(decode_text(make_text(MessageId::AvailableDataSource, std::string(kMaxSourceBytes + 1, 'a'))), ProtocolError);
+    EXPECT_THROW(decode_text(make_text(MessageId::DataSourceB, std::string(kMaxSourceBytes + 1, 'a'))), ProtocolError);
+    std::string big = R"({"mode": "mip", "x": ")" + std::string(kMaxSceneBytes, ' ') + "\"}";
+    EXPECT_THROW(validate(make_json_text(MessageId::SceneState, big), Sender::simulation), ProtocolError);
+    EXPECT_THROW(validate(make_json_text(MessageId::SceneUpdate, big), Sender::server), ProtocolError);
 }

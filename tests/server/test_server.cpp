@@ -131,7 +131,7 @@ TEST_F(Server, WatchersMayNotSteerAndWrongTokensAreRefused) {
 
 TEST_F(Server, ViewersTokenModeRefusesWatchers) {
     server::Settings s = test_settings();
-    s.viewers_need_token = true;
+    s.viewers = server::ViewerAccess::token;
     start(s);
     TestSimulation sim(server->sim_port(), "private");
     ASSERT_TRUE(eventually([&] { return listed("private"); }));
@@ -164,7 +164,7 @@ TEST_F(Server, FinishedSimulationStaysListedAndViewersAreTold) {
 // that ended: the list says lost, and the viewers are told why.
 TEST_F(Server, SimulationWhoseConnectionDropsIsListedAsLost) {
     auto crashing = std::make_unique<Peer>(Peer::connect_to(server->sim_port()));
-    ASSERT_TRUE(crashing->send(net::make_text(net::MessageId::VisName, "crashing")));
+    ASSERT_TRUE(crashing->introduce("crashing"));
     ASSERT_TRUE(crashing->receive(net::MessageId::StreamSettings).has_value());
     auto v = viewer("crashing");
     ASSERT_TRUE(v->receive_type("Simulation", 5s));
@@ -175,7 +175,7 @@ TEST_F(Server, SimulationWhoseConnectionDropsIsListedAsLost) {
     EXPECT_TRUE(eventually([&] { return listed("crashing", "lost"); }));
     // A run that said SimState finished before its connection went is finished, not lost.
     auto ending = std::make_unique<Peer>(Peer::connect_to(server->sim_port()));
-    ASSERT_TRUE(ending->send(net::make_text(net::MessageId::VisName, "ending")));
+    ASSERT_TRUE(ending->introduce("ending", kSimSecret, 2));
     ASSERT_TRUE(ending->send(net::make_sim_state({false, false, 10, true})));
     ASSERT_TRUE(eventually([&] { return listed("ending", "finished"); }));
     ending.reset();
@@ -205,10 +205,10 @@ TEST_F(Server, FinishedSimulationGivesBackItsConnectionWhileViewersStay) {
 // while so that its client may ask again, and a late answer goes to nobody, not to every viewer.
 TEST_F(Server, UnansweredImageRequestIsGivenUp) {
     server::Settings s = test_settings();
-    s.request_timeout_ms = 300;
+    s.image_request_timeout_ms = 300;
     start(s);
     Peer sim = Peer::connect_to(server->sim_port());
-    ASSERT_TRUE(sim.send(net::make_text(net::MessageId::VisName, "dropping")));
+    ASSERT_TRUE(sim.introduce("dropping"));
     ASSERT_TRUE(sim.receive(net::MessageId::StreamSettings).has_value());
     auto asking = viewer("dropping", "");
     auto other = viewer("dropping", "");

@@ -2,6 +2,8 @@
 // and a slow or absent server never blocks the caller.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <mutex>
 #include <thread>
 
 #include "net/payloads.h"
@@ -156,4 +158,62 @@ TEST(SimLink, UnpolledBytesAreBoundedAndNothingIsLost) {
     }));
     sender.join();
     for (int i = 0; i < count; ++i) EXPECT_EQ(got[size_t(i)].seq, uint64_t(i + 1));
+}
+
+TEST(SimLink, AuthenticatesBeforeItsIntroduction) {
+    Listener listener;
+    SimLink::Options o = options(listener.port());
+    o.secret = "link-secret";
+    SimLink link(o, introduction());
+    Peer server(listener.accept_one());
+    auto first = server.receive();
+    ASSERT_TRUE(first);
+    ASSERT_EQ(first->id, MessageId::Authenticate);
+    Authentication a = decode_authenticate(*first);
+    EXPECT_EQ(a.secret, "link-secret");
+    EXPECT_EQ(a.run, link.run());
+    EXPECT_EQ(decode_text(*server.receive()), "linktest");
+}
+
+// A server that refuses every introduction (Error, then closed: a wrong secret, a name in use) is
+// asked ever more rarely: the wait doubles up to retry_max and is not cut short by the frames the
+// simulation keeps sending; the refusal is logged once. Before, the link reconnected at once, every
+// time (thousands of connections, and as many log lines, in seconds).
+TEST(SimLink, RefusedLinkBacksOffAndSaysWhyOnce) {
+    Listener listener;
+    SimLink::Options o = options(listener.port());  // waits of 10..20 ms doubling up to 100..200 ms
+    std::atomic<int> lines{0};
+    std::string said;
+    std::mutex said_mutex;
+    o.log = [&](const std::string& line) {
+        std::lock_guard lock(said_mutex);
+        said = line;
+        ++lines;
+    };
+    SimLink link(o, introduction());
+    std::atomic<bool> done{false};
+    std::thread sender([&] {  // as the plugin does: a frame every few milliseconds, whatever the link's state
+        while (!done) {
+            link.send_frame(big_frame(100));
+            std::this_thread::sleep_for(2ms);
+        }
+    });
+    int accepted = 0;
+    auto start = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - start < 1500ms) {
+        int fd = listener.accept_one(100ms);
+        if (fd < 0) continue;
+        ++accepted;
+        Peer peer(fd);
+        peer.send(make_error("Authenticate: wrong simulation secret; closed"));
+    }  // each peer closes as it goes
+    done = true;
+    sender.join();
+    // Waits of at least 10, 20, 40, 80 ms, then at least 100 ms each: in 1.5 s at most
+    // 1 + 4 + 1.35 s / 100 ms < 20 connections (the count is the property, not the time).
+    EXPECT_LE(accepted, 20);
+    EXPECT_GE(accepted, 4);  // and it does keep trying
+    EXPECT_GE(link.refusals(), uint64_t(accepted - 1));
+    EXPECT_EQ(lines.load(), 1) << said;
+    EXPECT_NE(said.find("wrong simulation secret"), std::string::npos) << said;
 }

@@ -19,7 +19,7 @@ namespace iris::test {
 
 class TestSimulation {
 public:
-    TestSimulation(uint16_t port, std::string name, int width = 64, int height = 48, int fps = 50)
+    TestSimulation(uint16_t port, std::string name, int width = 64, int height = 48, int fps = 50, std::string secret = "sim-secret")
         : name_(std::move(name)), width_(width), height_(height), period_(std::chrono::microseconds(1000000 / fps)) {
         scene_.width = width;
         scene_.height = height;
@@ -27,6 +27,7 @@ public:
         options.port = port;
         options.retry_min = std::chrono::milliseconds(20);
         options.retry_max = std::chrono::milliseconds(200);
+        options.secret = std::move(secret);
         link_ = std::make_unique<net::SimLink>(options, [this] { return introduction(); });
         thread_ = std::thread([this] { run(); });
     }

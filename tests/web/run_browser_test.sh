@@ -45,7 +45,7 @@ trap cleanup EXIT
 
 # Ports 0: the server picks free ones and prints them ("sim-port P", "http-port P").
 # shellcheck disable=SC2086  # the extra arguments are meant to split
-"$server_bin" --sim-port 0 --http-port 0 --token "$token" --web "$root/web" ${IRIS_SERVER_ARGS:-} \
+"$server_bin" --sim-port 0 --http-port 0 --token "$token" --sim-token-file "$artifacts/sim-token" --web "$root/web" ${IRIS_SERVER_ARGS:-} \
   > "$artifacts/server.log" 2>&1 &
 pids+=($!)
 sim_port="" http_port=""
@@ -68,7 +68,7 @@ mkdir -p "$artifacts/sim-output"
 read -r -a demo_args <<< "$("$root/scripts/demo-args.sh" cpu "$ranks")"
 # shellcheck disable=SC2086
 "$mpiexec" --oversubscribe -np "$ranks" "$sim_bin" "${demo_args[@]}" -s 1000000 \
-  --output "$artifacts/sim-output" --insitu.serverip 127.0.0.1 --insitu.serverport "$sim_port" \
+  --output "$artifacts/sim-output" --insitu.serverip 127.0.0.1 --insitu.serverport "$sim_port" --insitu.tokenfile "$artifacts/sim-token" \
   --insitu.name "$name" ${IRIS_SIM_ARGS:-} > "$artifacts/sim.log" 2>&1 &
 pids+=($!)
 

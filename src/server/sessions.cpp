@@ -264,7 +264,8 @@ void HttpSession::upgrade(http::request<http::string_body> request, bool steer) 
 ViewerSession::ViewerSession(beast::tcp_stream stream, std::shared_ptr<Simulation> simulation, bool may_steer,
                              std::shared_ptr<void> slot, std::shared_ptr<void> peer_slot, const Settings& settings, LogLimiter& log)
     : slot_(std::move(slot)), peer_slot_(std::move(peer_slot)), settings_(settings), log_(log),
-      ws_(std::move(stream)), lifetime_(ws_.get_executor()), simulation_(std::move(simulation)), may_steer_(may_steer) {}
+      ws_(std::move(stream)), lifetime_(ws_.get_executor()), simulation_(std::move(simulation)), may_steer_(may_steer),
+      refusals_(settings.refusals_per_s, settings.refusal_burst) {}
 
 void ViewerSession::run(http::request<http::string_body> request) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
@@ -289,7 +290,8 @@ void ViewerSession::run(http::request<http::string_body> request) {
 }
 
 void ViewerSession::expire() {
-    if (ended_ || !open_) return;
+    if (ended_ || !open_ || closing_) return;
+    closing_ = true;
     texts_.clear();
     text_bytes_ = 0;
     frame_.reset();
@@ -315,8 +317,23 @@ void ViewerSession::read() {
 }
 
 void ViewerSession::reply_error(const std::string& line) {
-    ++errors_;
-    send_text(std::make_shared<const std::string>(json{{"type", "Error"}, {"message", line}}.dump()));
+    send_refusal(std::make_shared<const std::string>(json{{"type", "Error"}, {"message", line}}.dump()));
+}
+
+// Each refusal costs the server a parse and an answer: a client that makes it refuse messages
+// faster than anyone who means to steer would (a flood of bad or unauthorised ones) is let go.
+void ViewerSession::send_refusal(Text text) {
+    asio::post(ws_.get_executor(), [self = shared_from_this(), text = std::move(text)] {
+        if (self->ended_ || self->closing_) return;
+        ++self->errors_;
+        if (self->refusals_.take()) return self->enqueue(text);
+        self->log_.line("viewer: letting go of a client whose messages were refused " + std::to_string(self->errors_) + " times");
+        self->closing_ = true;
+        self->texts_.clear();
+        self->text_bytes_ = 0;
+        self->ws_.async_close(websocket::close_reason(websocket::close_code::policy_error, "too many refused messages"),
+                              [self](beast::error_code) { self->end(); });
+    });
 }
 
 void ViewerSession::handle(const std::string& text) {
@@ -334,22 +351,23 @@ void ViewerSession::handle(const std::string& text) {
 }
 
 void ViewerSession::send_text(Text text) {
-    asio::post(ws_.get_executor(), [self = shared_from_this(), text = std::move(text)] {
-        if (self->ended_) return;
-        if (self->texts_.size() >= kMaxQueuedTexts || self->text_bytes_ + text->size() > self->settings_.viewer_queue_bytes) {
-            // Frames are replaced, texts are not: a client this far behind is let go rather than
-            // let its queue grow.
-            // A close frame would wait behind the unread data, so the connection is cut.
-            self->log_.line("viewer: cutting off a client that does not read its messages (" + std::to_string(self->texts_.size()) +
-                            " messages, " + std::to_string(self->text_bytes_) + " bytes waiting)");
-            beast::error_code ec;
-            beast::get_lowest_layer(self->ws_).socket().close(ec);
-            return self->end();
-        }
-        self->text_bytes_ += text->size();
-        self->texts_.push_back(std::move(text));
-        self->write();
-    });
+    asio::post(ws_.get_executor(), [self = shared_from_this(), text = std::move(text)] { self->enqueue(text); });
+}
+
+void ViewerSession::enqueue(Text text) {
+    if (ended_ || closing_) return;
+    if (texts_.size() >= kMaxQueuedTexts || text_bytes_ + text->size() > settings_.viewer_queue_bytes) {
+        // Frames are replaced, texts are not: a client this far behind is let go rather than let
+        // its queue grow. A close frame would wait behind the unread data, so the connection is cut.
+        log_.line("viewer: cutting off a client that does not read its messages (" + std::to_string(texts_.size()) + " messages, " +
+                  std::to_string(text_bytes_) + " bytes waiting)");
+        beast::error_code ec;
+        beast::get_lowest_layer(ws_).socket().close(ec);
+        return end();
+    }
+    text_bytes_ += text->size();
+    texts_.push_back(std::move(text));
+    write();
 }
 
 void ViewerSession::send_frame(Bytes frame, bool requested) {
@@ -361,7 +379,7 @@ void ViewerSession::send_frame(Bytes frame, bool requested) {
 }
 
 void ViewerSession::write() {
-    if (!open_ || writing_ || ended_) return;
+    if (!open_ || writing_ || ended_ || closing_) return;
     bool text = !texts_.empty();
     std::shared_ptr<const void> hold;
     asio::const_buffer buffer;
@@ -391,7 +409,8 @@ void ViewerSession::write() {
 
 void ViewerSession::close() {
     asio::post(ws_.get_executor(), [self = shared_from_this()] {
-        if (self->ended_ || !self->open_) return;
+        if (self->ended_ || !self->open_ || self->closing_) return;
+        self->closing_ = true;
         self->texts_.clear();
         self->text_bytes_ = 0;
         self->frame_.reset();

@@ -81,6 +81,7 @@ public:
                   std::shared_ptr<void> peer_slot, const Settings& settings, LogLimiter& log);
     void run(http::request<http::string_body> request);
     void send_text(Text text) override;
+    void send_refusal(Text text) override;
     void send_frame(Bytes frame, bool requested) override;
     bool may_steer() const override { return may_steer_; }
     // Server shutdown: a WebSocket close.
@@ -90,6 +91,7 @@ private:
     void read();
     void handle(const std::string& text);
     void reply_error(const std::string& line);
+    void enqueue(Text text);
     void write();
     void end();
     void expire();
@@ -107,6 +109,8 @@ private:
     Bytes frame_, requested_;
     bool open_ = false, writing_ = false, ended_ = false;
     uint64_t errors_ = 0;
+    TokenBucket refusals_;
+    bool closing_ = false;  // a close is under way: nothing more is queued
 };
 
 }  // namespace iris::server

@@ -61,6 +61,7 @@ struct Settings {
     size_t viewer_queue_bytes = 4u << 20;  // text messages queued to one client (also at most 1024)
     int image_request_timeout_ms = 10000;  // a requested image not come by then is given up
     double watcher_images_per_s = 2, watcher_image_burst = 4;  // RequestImage of watchers, per simulation
+    double refusals_per_s = 20, refusal_burst = 100;  // refused messages of one session before it is let go
 
     // The UDP list.
     size_t info_reply_bytes = 8192;        // one reply at most (the URIs that fit)

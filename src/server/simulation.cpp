@@ -172,7 +172,7 @@ void Simulation::reply_error(const std::string& line) {
 }
 
 void Simulation::refuse_and_close(const std::string& line) {
-    reply_error(line);
+    queue(net::make_error(line));  // logged once, when the connection closes
     close_after_write_ = true;
     close_reason_ = "refused: " + line;
 }
@@ -444,7 +444,11 @@ void Simulation::broadcast(const json& message) {
         if (auto viewer = weak.lock()) viewer->send_text(text);
 }
 
-void Simulation::send_to(const std::shared_ptr<Viewer>& viewer, const json& message) { viewer->send_text(text_of(message)); }
+void Simulation::send_to(const std::shared_ptr<Viewer>& viewer, const json& message) {
+    // An Error sent to one viewer answers its message: counted against it (Viewer::send_refusal).
+    if (message.value("type", "") == "Error") viewer->send_refusal(text_of(message));
+    else viewer->send_text(text_of(message));
+}
 
 json Simulation::simulation_message() const {
     json area = json::array();

@@ -17,6 +17,9 @@ public:
     virtual ~Viewer() = default;
     // Each returns at once, from any thread; the session sends on its own strand.
     virtual void send_text(Text text) = 0;
+    // An Error answering one of this client's messages: as send_text, but a client whose messages
+    // are refused faster than Settings::refusals_per_s (after a burst) is let go.
+    virtual void send_refusal(Text text) { send_text(std::move(text)); }
     // Latest frame wins: a frame not yet started is replaced by a newer one. A requested frame
     // (RequestImage) waits in a slot of its own, so it is never replaced by a stream frame.
     virtual void send_frame(Bytes frame, bool requested) = 0;

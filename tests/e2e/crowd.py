@@ -2,7 +2,8 @@
 """Clients of iris-server for the soak and fault tests (Python's standard library only, one process).
 
   crowd.py soak HOST PORT SIM TOKEN SECONDS SEED REPORT
-      32 viewers and 2 steering clients that connect, read, stall and disconnect at random, a client
+      32 viewers and 2 steering clients that connect, read, stall and disconnect at random, 4 viewers
+      that read all the time (their frames per second are reported: steady_fps), a client
       sending malformed messages, and an unauthorised one trying to steer, all for SECONDS. Checks
       what each saw and writes REPORT (JSON); exits 1 naming every violation.
   crowd.py watch HOST PORT SIM REPORT SECONDS [--linger S] [--token T]
@@ -31,6 +32,7 @@ import sys
 import time
 
 GAP_LIMIT = float(os.environ.get("IRIS_SOAK_GAP", "5"))  # seconds without a frame while reading
+STEADY_VIEWERS = 4  # viewers that never stall: their frame rate is measured
 
 # What the unauthorised client tries; no authorised client of the soak ever sends these values,
 # so seeing one in the steering state (or in a rank's trace) means it got through.
@@ -319,6 +321,27 @@ async def reader_loop(ws, record, observed, inbox=None):
         dispatch(record, observed, opcode, data, inbox)
 
 
+async def steady_viewer(cfg, record, observed):
+    """Watches without the token for the whole phase, never stalling: its frames per second are the
+    frame rate an honest viewer gets (the soak with an attacker compares it with the run without)."""
+    try:
+        ws = await WebSocket.open(cfg["host"], cfg["port"], cfg["sim"])
+    except (OSError, Refused) as e:
+        record.problems.append(f"cannot connect: {e}")
+        return
+    record.sessions += 1
+    record.begin_reading()
+    start = time.monotonic()
+    task = asyncio.create_task(reader_loop(ws, record, observed))
+    done, _ = await asyncio.wait({task}, timeout=max(0.1, cfg["until"] - time.monotonic()))
+    record.end_reading()
+    record.fps = record.frames / max(0.1, time.monotonic() - start)
+    if done and task.exception():
+        record.problems.append(f"session ended by the server: {task.exception()}")
+    task.cancel()
+    await ws.close()
+
+
 async def viewer(cfg, index, record, observed):
     """Watches without the token: reads for a while, stalls for a while, leaves in one of three ways."""
     rng = random.Random(cfg["seed"] * 1000 + index)
@@ -520,11 +543,12 @@ async def malformed(cfg, record, report):
     cases = malformed_cases()
     http_cases = [
         ("not HTTP", b"GARBAGE\r\n\r\n", (400,)),
-        ("no such simulation", f"GET /ws?sim=no-such-sim HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+        ("no such simulation", f"GET /ws?sim=no-such-sim HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
          f"Sec-WebSocket-Key: {base64.b64encode(os.urandom(16)).decode()}\r\nSec-WebSocket-Version: 13\r\n\r\n".encode(), (404,)),
         ("headers over 64 KiB", b"GET /api/simulations HTTP/1.1\r\nX: " + b"a" * 70000 + b"\r\n\r\n", (400, 413, 431)),
-        ("unknown path", b"GET /etc/passwd HTTP/1.1\r\nHost: x\r\n\r\n", (404,)),
-        ("path escape", b"GET /../../../etc/passwd HTTP/1.1\r\nHost: x\r\n\r\n", (404, 400)),
+        ("unknown path", b"GET /etc/passwd HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", (404,)),
+        ("path escape", b"GET /../../../etc/passwd HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", (404, 400)),
+        ("a foreign Host (DNS rebinding)", b"GET /api/simulations HTTP/1.1\r\nHost: rebound.example\r\n\r\n", (403,)),
     ]
     big_used = 0
     while time.monotonic() < cfg["until"]:
@@ -644,11 +668,13 @@ async def soak(host, port, sim, token, seconds, seed, report_path):
            "until": time.monotonic() + seconds}
     observed = Observed()
     viewers = [Record(f"viewer {i}") for i in range(32)]
+    steady = [Record(f"steady viewer {i}") for i in range(STEADY_VIEWERS)]
     steerers = [Record(f"steerer {i}") for i in range(2)]
     steering = {"sent": 0, "acked": 0, "errors": []}
     bad = {"tried": 0, "failures": []}
     intrusion = {"tried": 0, "refused": 0, "forbidden": 0, "failures": []}
     tasks = [viewer(cfg, i, r, observed) for i, r in enumerate(viewers)]
+    tasks += [steady_viewer(cfg, r, observed) for r in steady]
     tasks += [steerer(cfg, i, r, observed, steering) for i, r in enumerate(steerers)]
     if sim_port:
         tasks.append(malformed(cfg, Record("malformed"), bad))
@@ -666,7 +692,7 @@ async def soak(host, port, sim, token, seconds, seed, report_path):
         if isinstance(r, BaseException):
             violations.append(f"a client failed: {type(r).__name__}: {r}")
     long_segments = 0
-    for r in viewers + steerers:
+    for r in viewers + steady + steerers:
         violations += [f"{r.name}: {p}" for p in r.problems]
         for length, gap, frames in r.segments:
             if length >= GAP_LIMIT:
@@ -697,15 +723,17 @@ async def soak(host, port, sim, token, seconds, seed, report_path):
         violations.append(f"the server said Closed during the soak: {observed.closed[0]}")
 
     frames = sum(r.frames for r in viewers)
-    report = {"seconds": seconds, "seed": seed, "viewer_frames": frames,
+    steady_fps = sum(getattr(r, "fps", 0) for r in steady) / max(1, len(steady))
+    report = {"seconds": seconds, "seed": seed, "viewer_frames": frames, "steady_fps": round(steady_fps, 2),
               "viewer_sessions": sum(r.sessions for r in viewers), "long_segments": long_segments,
               "longest_gap": max((g for r in viewers + steerers for length, g, _ in r.segments if length >= GAP_LIMIT), default=0),
               "steering": steering, "scene_states": observed.scene_states,
               "backgrounds": sorted(observed.backgrounds), "malformed": bad, "unauthorised": intrusion,
-              "viewers": {r.name: r.summary() for r in viewers + steerers}, "violations": violations}
+              "viewers": {r.name: r.summary() for r in viewers + steady + steerers}, "violations": violations}
     with open(report_path, "w") as f:
         json.dump(report, f, indent=1)
     print(f"crowd: {seconds:.0f} s, {report['viewer_sessions']} viewer sessions, {frames} frames to viewers, "
+          f"{steady_fps:.1f} frames/s to each steady viewer, "
           f"longest gap while reading {report['longest_gap']} s over {long_segments} segments; steering "
           f"{steering['acked']}/{steering['sent']} acknowledged, {observed.scene_states} scene states seen; "
           f"{bad['tried']} malformed messages, {len(bad['failures'])} answered wrongly; unauthorised: "

@@ -22,6 +22,13 @@
 # to the server and the clients: a busy neighbour slows the simulation's cores by itself (shared
 # caches, a virtual machine's CPUs that are one core's hyperthreads, the scheduler moving other work
 # over; 14 % measured here), the same in both phases then, so that the phases differ by the clients.
+# With IRIS_SOAK_ATTACKER=1 (ctest soak_attack) every loaded phase is followed by a quiet one and an
+# attacked one: the same honest clients with the same seed, and attacker.py beside them (every attack
+# of issue 15, paced, from other loopback addresses than the honest clients'). Then it also fails when
+# the step rate with the attacker, or the frames per second of 4 viewers that never stall, are more
+# than 10 % under those with the honest clients alone. The attacker runs at nice 5: it shares the
+# server's and the clients' CPU here, and what is measured is what the server lets it do, not how
+# much of the honest clients' CPU its own process takes (on a cluster it is on another machine).
 #   soak.sh BUILD_DIR WORK_DIR
 #   IRIS_SOAK_SECONDS (default 60): seconds with clients, in loaded phases of IRIS_SOAK_BLOCK seconds
 #   (default 10), each between two quiet phases of IRIS_SOAK_QUIET seconds (default 5); by hand, e.g.
@@ -35,6 +42,7 @@ seconds=${IRIS_SOAK_SECONDS:-60}
 quiet=${IRIS_SOAK_QUIET:-5}
 block_seconds=${IRIS_SOAK_BLOCK:-10}
 seed=${IRIS_SOAK_SEED:-1}
+attack=${IRIS_SOAK_ATTACKER:-0}
 token=soak-token
 fail() {
   echo "FAIL: $*"
@@ -58,7 +66,9 @@ echo "simulation on CPUs $sim_cpus; server and clients on $other_cpus; $seconds 
 export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=4"
 server_prefix=("${other_pin[@]}")
 ballast=()
+[ "$attack" = 1 ] && server_args=(--infoport 0)
 start_server "$build" "$work" "$token"
+info_port=$(awk '/^infoport/ {print $2}' "$work/server.log")
 files_before=$(ls /proc/$server_pid/fd | wc -l)
 mkdir -p "$work/output" "$work/trace"
 # A constant opacity: the cost of a frame does not depend on the fields (no empty space to skip), so
@@ -88,11 +98,25 @@ run_phases() {
   for b in $(seq "$3" $(($3 + $2 - 1))); do
     echo "$(date +%s.%N) quiet" >> "$1"
     sleep "$quiet"
-    echo "$(date +%s.%N) loaded" >> "$1"
+    echo "$(date +%s.%N) loaded $work/crowd-$b.json" >> "$1"
     IRIS_SIM_PORT=$sim_port "${other_pin[@]}" python3 "$here/crowd.py" soak 127.0.0.1 "$http_port" soak "$token" \
       "$block" "$((seed * 100 + b))" "$work/crowd-$b.json" || failed=1
     kill -0 "$sim_pid" 2> /dev/null || fail "the simulation died under load"
     kill -0 "$server_pid" 2> /dev/null || fail "the server died under load"
+    if [ "$attack" = 1 ]; then
+      echo "$(date +%s.%N) quiet" >> "$1"
+      sleep "$quiet"
+      echo "$(date +%s.%N) attacked $work/crowd-$b-attacked.json" >> "$1"
+      nice -n 5 "${other_pin[@]}" python3 "$here/attacker.py" all 127.0.0.1 "$http_port" "$sim_port" "$info_port" soak \
+        "$block" "$work/attack-$b.json" > "$work/attack-$b.log" 2>&1 &
+      local attacker=$!
+      IRIS_SIM_PORT=$sim_port "${other_pin[@]}" python3 "$here/crowd.py" soak 127.0.0.1 "$http_port" soak "$token" \
+        "$block" "$((seed * 100 + b))" "$work/crowd-$b-attacked.json" || failed=1
+      wait "$attacker" || { cat "$work/attack-$b.log"; failed=1; }
+      tail -1 "$work/attack-$b.log"
+      kill -0 "$sim_pid" 2> /dev/null || fail "the simulation died under attack"
+      kill -0 "$server_pid" 2> /dev/null || fail "the server died under attack"
+    fi
   done
   echo "$(date +%s.%N) quiet" >> "$1"
   sleep "$quiet"

@@ -9,16 +9,22 @@
   soak_monitor.py check OUT PHASES      compares the step rate while clients were connected with the
                                         rate while none were, checks the server's memory; exits 2
                                         when only the rate is off, 1 on any other violation.
-                                        PHASES: lines "time quiet|loaded|end".
+                                        PHASES: lines "time quiet|loaded|attacked|end [REPORT]",
+                                        REPORT the phase's crowd.py report.
 
 Step rate: the least-squares slope of steps over wall time within each phase (from 0.5 s after it
 began; a slope over all samples, not a difference of two, so that whole steps do not quantise it),
 and the same over the ranks' CPU time. Each loaded phase's rate is divided by the mean of the two
 quiet phases around it, which takes out a steady drift of the machine's speed; the rate is off when
-the median of these ratios is under 1 - IRIS_SOAK_RATE_TOLERANCE (0.10) for both. Other work on the
+the median of these ratios is under 1 - IRIS_SOAK_RATE_TOLERANCE (0.10) for both. With phases
+"attacked" (the same honest clients, same seeds, and attacker.py beside them), the median ratio of
+those phases over that of the loaded ones must not be under 1 - tolerance either, for both rates, nor
+the frames each steady viewer got per step made (its frames per second over the phase's step rate)
+in the attacked phases over those in the loaded ones. Other work on the
 machine takes CPU time from the simulation and moves only the first; what the clients could do to it
 (work added on its side, a stalled rank 0 that the others wait for, polling) moves both.
 """
+import json
 import os
 import statistics
 import sys
@@ -89,22 +95,82 @@ def rate(samples, begin, end, margin=0.5, cpu=False):
     return sum((t - mt) * (s - ms) for t, s in inside) / var if var > 0 else None
 
 
-def compare(samples, phases, cpu):
-    """(ratios of each loaded phase's rate to the mean of the quiet phases around it, quiet rates, loaded rates)."""
-    rates = [rate(samples, t0, t1, cpu=cpu) for (t0, _), (t1, _) in zip(phases, phases[1:])]
-    kinds = [kind for _, kind in phases[:-1]]
+def compare(samples, phases, cpu, which="loaded"):
+    """(ratios of each `which` phase's rate to the mean of the quiet phases around it, quiet rates, its rates)."""
+    rates = [rate(samples, t0, t1, cpu=cpu) for (t0, _, _), (t1, _, _) in zip(phases, phases[1:])]
+    kinds = [kind for _, kind, _ in phases[:-1]]
     ratios, quiet, loaded = [], [], []
     for k, kind in enumerate(kinds):
         if rates[k] is None:
             continue
         if kind == "quiet":
             quiet.append(rates[k])
-        elif kind == "loaded":
+        elif kind == which:
             loaded.append(rates[k])
             around = [rates[j] for j in (k - 1, k + 1) if 0 <= j < len(kinds) and kinds[j] == "quiet" and rates[j]]
             if len(around) == 2:
                 ratios.append(rates[k] / (sum(around) / 2))
     return ratios, quiet, loaded
+
+
+RATE_VIOLATIONS = ("the clients slowed", "the attacker slowed")
+
+
+def attacked(samples, phases, wall, cpu, violations):
+    """The phases with the attacker beside the honest clients against those with the honest clients
+    alone: the step rate (each phase over the quiet ones around it, medians compared, per wall and
+    per CPU second) and the steady viewers' frames per second (crowd.py's steady_fps). Returns
+    whether a rate is off."""
+    off = False
+    ratios = {}
+    for name, honest, which in (("of wall time", wall, False), ("of the ranks' CPU time", cpu, True)):
+        under = compare(samples, phases, cpu=which, which="attacked")
+        if len(under[0]) < 2 or len(honest[0]) < 2:
+            violations.append(f"too few phases to compare the step rate {name} under attack")
+            return off
+        ratios[name] = statistics.median(under[0]) / statistics.median(honest[0])
+        print(f"soak: attacker: steps per second {name} with the attacker {' '.join(f'{r:.2f}' for r in under[2])} "
+              f"(over the quiet phases around: {' '.join(f'{r:.3f}' for r in under[0])}); with the honest clients alone "
+              f"{' '.join(f'{r:.2f}' for r in honest[2])} ({' '.join(f'{r:.3f}' for r in honest[0])}); "
+              f"attacked over honest {ratios[name]:.3f}")
+    if all(r < 1 - TOLERANCE for r in ratios.values()):
+        off = True
+        w, c = ratios["of wall time"], ratios["of the ranks' CPU time"]
+        violations.append(f"the attacker slowed the simulation by {100 * (1 - w):.1f} % (per CPU second: "
+                          f"{100 * (1 - c):.1f} %; limit {100 * TOLERANCE:.0f} %)")
+    # Frames each steady viewer got per step the simulation made in that phase: a viewer cannot get
+    # more frames than there are steps, and a slower step rate (checked above, per wall and per CPU
+    # second, so that other work on the machine is told apart from the attacker) gives fewer; what
+    # the attacker must not do is make the server deliver fewer of the frames there are.
+    per_step = {"loaded": [], "attacked": []}
+    fps = {"loaded": [], "attacked": []}
+    for (t0, kind, report), (t1, _, _) in zip(phases, phases[1:]):
+        if kind not in per_step or not report:
+            continue
+        try:
+            with open(report) as f:
+                value = json.load(f)["steady_fps"]
+        except (OSError, ValueError, KeyError):
+            violations.append(f"no frame rate in {report}")
+            continue
+        steps = rate(samples, t0, t1)
+        fps[kind].append(value)
+        if steps:
+            per_step[kind].append(value / steps)
+    if len(per_step["loaded"]) < 2 or len(per_step["attacked"]) < 2:
+        violations.append("too few phases to compare the viewers' frame rate under attack")
+        return off
+    raw = statistics.median(fps["attacked"]) / statistics.median(fps["loaded"])
+    ratio = statistics.median(per_step["attacked"]) / statistics.median(per_step["loaded"])
+    print(f"soak: attacker: frames per second to each steady viewer with the attacker {' '.join(f'{r:.1f}' for r in fps['attacked'])}, "
+          f"with the honest clients alone {' '.join(f'{r:.1f}' for r in fps['loaded'])} (attacked over honest {raw:.3f}); "
+          f"frames per step made: {' '.join(f'{r:.3f}' for r in per_step['attacked'])} with the attacker, "
+          f"{' '.join(f'{r:.3f}' for r in per_step['loaded'])} without; attacked over honest {ratio:.3f}")
+    if ratio < 1 - TOLERANCE:
+        off = True
+        violations.append(f"the attacker slowed the honest viewers' frames by {100 * (1 - ratio):.1f} % of the frames made "
+                          f"(limit {100 * TOLERANCE:.0f} %)")
+    return off
 
 
 def check(out, phases_file):
@@ -117,17 +183,17 @@ def check(out, phases_file):
     phases = []
     with open(phases_file) as f:
         for line in f:
-            t, kind = line.split()
-            phases.append((float(t), kind))
+            p = line.split()
+            phases.append((float(p[0]), p[1], p[2] if len(p) > 2 else None))
     violations = []
     wall = compare(samples, phases, cpu=False)
     cpu = compare(samples, phases, cpu=True)
     rss_by_loaded_phase, rss_before = [], None
-    for (t0, kind), (t1, _) in zip(phases, phases[1:]):
+    for (t0, kind, _), (t1, _, _) in zip(phases, phases[1:]):
         rss = [r for t, _, r, _, _ in samples if t0 <= t <= t1]
         if kind == "quiet" and rss_before is None and rss:
             rss_before = statistics.median(rss)
-        if kind == "loaded" and rss:
+        if kind in ("loaded", "attacked") and rss:
             rss_by_loaded_phase.append(max(rss))
     rate_off = False
     for name, (ratios, quiet, loaded) in (("of wall time", wall), ("of the ranks' CPU time", cpu)):
@@ -143,6 +209,8 @@ def check(out, phases_file):
             rate_off = True
             violations.append(f"the clients slowed the simulation by {100 * (1 - w):.1f} % (per CPU second it got: "
                               f"{100 * (1 - c):.1f} %; limit {100 * TOLERANCE:.0f} %)")
+    if any(kind == "attacked" for _, kind, _ in phases):
+        rate_off |= attacked(samples, phases, wall, cpu, violations)
     if rss_before is None or not rss_by_loaded_phase:
         violations.append("no memory samples of the server")
     else:
@@ -159,7 +227,7 @@ def check(out, phases_file):
                               f"(limit +{RSS_GROWTH_KB // 1024} MiB)")
     for v in violations:
         print(f"soak: VIOLATION: {v}")
-    if rate_off and len(violations) == 1:
+    if rate_off and all(v.startswith(RATE_VIOLATIONS) for v in violations):
         return 2
     return 1 if violations else 0
 

@@ -604,3 +604,28 @@ TEST_F(Attacks, UdpAnswersTheExactQueryOnlyAndBoundedly) {
     EXPECT_LE(got.size(), size_t(s.info_reply_burst) + 3);
     for (size_t n : got) EXPECT_LE(n, s.info_reply_bytes);
 }
+
+// Each refused message costs the server a parse and an answer: a session whose messages are refused
+// faster than refusals_per_s (after refusal_burst) is let go; other sessions are not touched.
+TEST_F(Attacks, FloodOfRefusedMessagesEndsTheSession) {
+    TestSimulation sim(server->sim_port(), "flooded");
+    ASSERT_TRUE(eventually([&] { return listed("flooded"); }));
+    auto flooder = viewer("flooded", "");
+    auto other = viewer("flooded", "");
+    ASSERT_TRUE(other->receive_type("Simulation", 5s));
+    int sent = 0;
+    try {
+        for (; sent < 2000 && !flooder->closed(); ++sent) {
+            flooder->send_raw(sent % 2 ? "not json" : R"({"type": "SimPause"})");
+            flooder->receive(0ms);
+        }
+    } catch (const iris::Error&) {
+        // the server closed the session while it was sending: that is the point
+    }
+    EXPECT_TRUE(eventually([&] { flooder->receive(10ms); return flooder->closed(); }));
+    EXPECT_NE(flooder->close_reason().find("too many refused"), std::string::npos) << flooder->close_reason();
+    std::printf("the session was let go after %d refused messages\n", sent);
+    EXPECT_LT(sent, 2000);
+    EXPECT_TRUE(other->receive_frame(5s).has_value());
+    EXPECT_FALSE(other->closed());
+}

@@ -147,7 +147,8 @@ export class Connection extends EventTarget {
         this.acked.push([msg.seq, sentAt]);
         if (this.acked.length > MAX_PENDING) this.acked.shift();
       }
-    } else if (msg.type === "Error") {
+    } else if (msg.type === "Error" && msg.source !== "simulation") {
+      // (a simulation's own error lines answer none of this client's messages)
       this.sentTimes.shift();
       this.stats.refused += 1;
     } else if (msg.type === "Closed") {

@@ -201,7 +201,7 @@ function onMessage(msg) {
       break;
     case "Error":
       toast(`Server: ${msg.message}`, true);
-      if (/token|not allowed|forbidden|view.?only/i.test(msg.message)) setCanSteer(false);
+      if (msg.source !== "simulation" && /token|not allowed|forbidden|view.?only/i.test(msg.message)) setCanSteer(false);
       break;
     case "Closed":
       toast(`Closed: ${msg.message ?? "the simulation ended"}`);

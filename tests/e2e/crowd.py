@@ -12,8 +12,9 @@
   crowd.py vanish HOST PORT SIM COUNT
       COUNT times: request a PNG frame (allowed without the token), read part of it, then reset the
       connection (or close it) in the middle of the frame.
-  crowd.py claim HOST SIM_PORT NAME
-      introduce a simulation NAME on the simulation port; exit 0 when the server accepts the name.
+  crowd.py claim HOST SIM_PORT NAME SECRET_FILE
+      introduce a simulation NAME on the simulation port (with the secret in SECRET_FILE); exit 0
+      when the server accepts the name.
   crowd.py traces DIR RANKS
       the ranks' --insitu.trace files: all alike, and none holds a message of the unauthorised client.
 
@@ -828,8 +829,12 @@ async def vanish(host, port, sim, count):
     return 0 if cut >= count // 2 else 1
 
 
-async def claim(host, sim_port, name):
+async def claim(host, sim_port, name, secret_file):
     reader, writer = await asyncio.open_connection(host, sim_port)
+    with open(secret_file) as f:
+        secret = f.read().strip().encode()
+    authenticate = struct.pack("<Q", random.getrandbits(64)) + secret  # Authenticate: a run of its own, the secret
+    writer.write(struct.pack("<II", 35, len(authenticate)) + authenticate)
     writer.write(struct.pack("<II", 4, len(name)) + name.encode())
     head = await asyncio.wait_for(reader.readexactly(8), 5)
     ident, length = struct.unpack("<II", head)
@@ -882,8 +887,8 @@ def main():
         return asyncio.run(watch(a[1], int(a[2]), a[3], a[4], float(a[5]), linger, token))
     if mode == "vanish" and len(a) == 5:
         return asyncio.run(vanish(a[1], int(a[2]), a[3], int(a[4])))
-    if mode == "claim" and len(a) == 4:
-        return asyncio.run(claim(a[1], int(a[2]), a[3]))
+    if mode == "claim" and len(a) == 5:
+        return asyncio.run(claim(a[1], int(a[2]), a[3], a[4]))
     if mode == "traces" and len(a) == 3:
         return traces(a[1], int(a[2]))
     raise SystemExit(__doc__)

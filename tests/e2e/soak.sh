@@ -26,9 +26,12 @@
 # attacked one: the same honest clients with the same seed, and attacker.py beside them (every attack
 # of issue 15, paced, from other loopback addresses than the honest clients'). Then it also fails when
 # the step rate with the attacker, or the frames per second of 4 viewers that never stall, are more
-# than 10 % under those with the honest clients alone. The attacker runs at nice 5: it shares the
-# server's and the clients' CPU here, and what is measured is what the server lets it do, not how
-# much of the honest clients' CPU its own process takes (on a cluster it is on another machine).
+# than 10 % under those with the honest clients alone. The attacker runs at nice 19, as the ballast
+# does (IRIS_SOAK_ATTACKER_NICE): here it shares one CPU with the server and the honest clients, and
+# what is measured is what the server lets it do, not how much CPU its own Python process takes from
+# theirs (a remote attacker has machines of its own). Its attacks reach the same counts at nice 5,
+# where its own process then slows the wall-clock step rate, not the rate per CPU second
+# (docs/SECURITY.md has both runs).
 #   soak.sh BUILD_DIR WORK_DIR
 #   IRIS_SOAK_SECONDS (default 60): seconds with clients, in loaded phases of IRIS_SOAK_BLOCK seconds
 #   (default 10), each between two quiet phases of IRIS_SOAK_QUIET seconds (default 5); by hand, e.g.
@@ -107,7 +110,7 @@ run_phases() {
       echo "$(date +%s.%N) quiet" >> "$1"
       sleep "$quiet"
       echo "$(date +%s.%N) attacked $work/crowd-$b-attacked.json" >> "$1"
-      nice -n 5 "${other_pin[@]}" python3 "$here/attacker.py" all 127.0.0.1 "$http_port" "$sim_port" "$info_port" soak \
+      nice -n "${IRIS_SOAK_ATTACKER_NICE:-19}" "${other_pin[@]}" python3 "$here/attacker.py" all 127.0.0.1 "$http_port" "$sim_port" "$info_port" soak \
         "$block" "$work/attack-$b.json" > "$work/attack-$b.log" 2>&1 &
       local attacker=$!
       IRIS_SIM_PORT=$sim_port "${other_pin[@]}" python3 "$here/crowd.py" soak 127.0.0.1 "$http_port" soak "$token" \
@@ -164,7 +167,7 @@ for _ in $(seq 50); do [ "$(ls /proc/$server_pid/fd | wc -l)" -le "$files_before
 files_after=$(ls /proc/$server_pid/fd | wc -l)
 [ "$files_after" -le "$files_before" ] || fail "the server holds $files_after files after the run, $files_before before it"
 # Its name is free at once for a new run.
-python3 "$here/crowd.py" claim 127.0.0.1 "$sim_port" soak || fail "the finished run's name is still taken"
+python3 "$here/crowd.py" claim 127.0.0.1 "$sim_port" soak "$sim_token_file" || fail "the finished run's name is still taken"
 # No rank applied a message of the unauthorised client, and every rank applied the same ones.
 python3 "$here/crowd.py" traces "$work/trace" 4 || fail "the ranks' traces show an unauthorised message"
 rss_kb=$(awk '/VmRSS/ {print $2}' /proc/$server_pid/status)

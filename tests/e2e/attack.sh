@@ -58,8 +58,13 @@ sys.exit(0 if r["frames"] > 0 and gap <= 5 and not r["problems"] else 1)
 EOF
 }
 
-# 1. Fake introductions.
+# 1. Fake introductions. The server's log says what it refused, at most 5 lines a second after 20.
+lines_before=$(wc -l < "$work/server.log")
+start=$SECONDS
 python3 "$here/attacker.py" introductions 127.0.0.1 "$sim_port" 1000 honest || fail "a fake introduction was accepted"
+lines=$(( $(wc -l < "$work/server.log") - lines_before ))
+echo "the server logged $lines lines about 1000 fake introductions in $((SECONDS - start)) s"
+[ "$lines" -le $((25 + 5 * (SECONDS - start + 1))) ] || fail "the server logged $lines lines about 1000 fake introductions"
 [ "$(client list | wc -l)" = 1 ] || fail "a fake simulation is listed: $(client list)"
 client list | grep -q '^honest .*running' || fail "the honest run is gone after the fake introductions"
 

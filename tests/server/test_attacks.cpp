@@ -15,6 +15,7 @@
 
 #include "net/image_codec.h"
 #include "server/access.h"
+#include "server/simulation.h"
 #include "server_fixture.h"
 #include "socket_peer.h"
 #include "test_simulation.h"
@@ -628,4 +629,33 @@ TEST_F(Attacks, FloodOfRefusedMessagesEndsTheSession) {
     EXPECT_LT(sent, 2000);
     EXPECT_TRUE(other->receive_frame(5s).has_value());
     EXPECT_FALSE(other->closed());
+}
+
+// State a simulation feeds the server is bounded in bytes: at most kMaxSources sources of at most
+// kMaxSourceBytes each (the list and every viewer copy them), and finished runs kept for the list
+// at most max_finished (however many runs come and go within the minute they stay).
+TEST_F(Attacks, SimulationStateIsBoundedInBytes) {
+    Peer sim = raw_simulation(server->sim_port(), "sources");
+    for (size_t i = 0; i < server::Simulation::kMaxSources + 10; ++i)
+        ASSERT_TRUE(sim.send(net::make_text(MessageId::AvailableDataSource, std::string(100, 'a') + std::to_string(i))));
+    EXPECT_NE(error_from(sim).find("more than 64 sources"), std::string::npos);
+    ASSERT_TRUE(sim.send(net::make_text(MessageId::AvailableDataSource, std::string(net::kMaxSourceBytes + 1, 's'))));
+    bool named_too_long = false;
+    for (int i = 0; i < 20 && !named_too_long; ++i) named_too_long = error_from(sim).find("at most 128 bytes") != std::string::npos;
+    EXPECT_TRUE(named_too_long);
+    EXPECT_TRUE(eventually([&] { return list()[0]["sources"].size() == server::Simulation::kMaxSources; }));
+    std::string body = server::http_get("127.0.0.1", server->http_port(), "/api/simulations");
+    EXPECT_LT(body.size(), server::Simulation::kMaxSources * (net::kMaxSourceBytes + 3) + 1024);
+
+    server::Registry registry(std::chrono::seconds(60), 5);
+    for (int i = 0; i < 20; ++i) {
+        std::string name = "run-" + std::to_string(i);
+        ASSERT_EQ(registry.claim(name, nullptr, uint64_t(i + 1)), server::Registry::Claim::taken);
+        server::SimulationSummary last;
+        last.name = name;
+        registry.finish(name, nullptr, last);
+    }
+    std::vector<server::SimulationSummary> kept = registry.list();
+    ASSERT_EQ(kept.size(), 5u);
+    EXPECT_EQ(kept.front().name, "run-15");  // the newest five
 }

@@ -138,9 +138,18 @@ int main(int argc, char** argv) {
             write("payloads", name, bytes);
         }
 
+    // The simulation's secret, first on every connection (kept apart: the numbered names stay).
+    Message authenticate = make_authenticate({0x1234567890abcdefull, "0123456789abcdef0123456789abcdef"});
+    std::vector<uint8_t> auth_bytes{uint8_t(authenticate.id)};
+    auth_bytes.insert(auth_bytes.end(), authenticate.payload.begin(), authenticate.payload.end());
+    write("payloads", "auth_Authenticate", auth_bytes);
+
     // framing: whole conversations, chunked three ways, and the stream's faults.
     std::vector<uint8_t> sim_stream = stream_of(from_sim), server_stream = stream_of(from_server);
     write("framing", "sim_to_server", with_seed(0x9e3779b8u, sim_stream));
+    std::vector<uint8_t> authenticated = encode_frame(authenticate);
+    authenticated.insert(authenticated.end(), sim_stream.begin(), sim_stream.end());
+    write("framing", "sim_authenticated", with_seed(0x9e3779bau, authenticated));
     write("framing", "sim_unnamed_ceiling", with_seed(0x9e3779b9u, stream_of({from_sim[0], from_sim[1], from_sim[8]})));
     write("framing", "server_to_sim", with_seed(0x2545f491u, server_stream));
     std::vector<uint8_t> unknown = stream_of({make_empty(MessageId::SimPlay)});

@@ -254,6 +254,7 @@ void SimLink::disconnect(const std::string& why) {
     if (socket_ >= 0) ::close(socket_);
     socket_ = -1;
     retry_pending_ = true;
+    std::string said = why;
     bool closing;
     {
         std::lock_guard lock(mutex_);
@@ -264,6 +265,7 @@ void SimLink::disconnect(const std::string& why) {
     } else {
         refusals_++;
         std::string reason = refusal_.empty() ? why : "the server refused this simulation: " + refusal_;
+        said = reason;
         auto now = std::chrono::steady_clock::now();
         if (!closing && (reason != logged_refusal_ || now - logged_at_ > std::chrono::minutes(1))) {
             log(reason + " (retrying, at most every " + std::to_string(options_.retry_max.count()) + " ms)");
@@ -279,7 +281,7 @@ void SimLink::disconnect(const std::string& why) {
     frames_.clear();
     messages_.clear();
     have_current_ = false;
-    if (!closing_) last_error_ = why;
+    if (!closing_) last_error_ = said;
 }
 
 bool SimLink::read_some() {

@@ -135,6 +135,7 @@ void HttpSession::run() {
 
 void HttpSession::evict() {
     asio::post(stream_.get_executor(), [self = shared_from_this()] {
+        if (!self->on_probation_) return;  // it showed the token meanwhile
         beast::error_code ec;
         self->stream_.socket().close(ec);  // the read under way ends (operation_aborted)
     });

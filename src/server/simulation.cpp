@@ -114,6 +114,7 @@ void Simulation::on_read(size_t bytes) {
             // The stream cannot be resynchronised: say why, then close this connection only.
             reply_error(r.error);
             close_after_write_ = true;
+            refused_ = true;
             close_reason_ = "closed after a protocol error: " + r.error;
             return;
         }
@@ -174,6 +175,7 @@ void Simulation::reply_error(const std::string& line) {
 void Simulation::refuse_and_close(const std::string& line) {
     queue(net::make_error(line));  // logged once, when the connection closes
     close_after_write_ = true;
+    refused_ = true;
     close_reason_ = "refused: " + line;
 }
 
@@ -378,7 +380,8 @@ void Simulation::write() {
                           if (ec) return self->finish("the connection was lost (" + ec.message() + ")");
                           self->outgoing_bytes_ -= self->outgoing_.front()->size();
                           self->outgoing_.pop_front();
-                          if (self->outgoing_.empty() && self->close_after_write_) return self->finish(self->close_reason_);
+                          if (self->outgoing_.empty() && self->close_after_write_)
+                              return self->refused_ && !self->reading_ ? self->close_gracefully() : self->finish(self->close_reason_);
                           self->write();
                       }));
 }
@@ -419,6 +422,32 @@ void Simulation::finish(const std::string& why) {
     std::lock_guard lock(summary_mutex_);
     summary_.state = lost ? "lost" : "finished";
     summary_.viewers = 0;
+}
+
+// After a refusal the peer may still be sending (the rest of its introduction): closing with unread
+// bytes would reset the connection, and a reset may discard the Error before the peer reads it. So
+// the server says no more, reads and drops what comes for at most a second, then closes.
+void Simulation::close_gracefully() {
+    boost::system::error_code ec;
+    socket_.shutdown(tcp::socket::shutdown_send, ec);
+    message_timer_.cancel();
+    read_timer_.expires_after(std::chrono::seconds(1));
+    read_timer_.async_wait([self = shared_from_this()](boost::system::error_code wait_error) {
+        if (!wait_error) self->finish(self->close_reason_);
+    });
+    drain();
+}
+
+void Simulation::drain() {
+    if (finished_) return;
+    reading_ = true;
+    socket_.async_read_some(asio::buffer(read_buffer_),
+                            asio::bind_executor(strand_, [self = shared_from_this()](boost::system::error_code ec, size_t) {
+                                self->reading_ = false;
+                                if (!ec && !self->finished_) return self->drain();
+                                self->finish(self->close_reason_);
+                                self->release_buffers();
+                            }));
 }
 
 void Simulation::release_buffers() {

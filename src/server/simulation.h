@@ -83,6 +83,8 @@ private:
     void authenticate(const net::Message& message);
     void introduce(const net::Message& message);
     void refuse_and_close(const std::string& line);
+    void close_gracefully();
+    void drain();
     void forward_error(const std::string& line);
     void on_frame(const net::Message& message);
     void queue(const net::Message& message);
@@ -126,6 +128,7 @@ private:
     size_t outgoing_bytes_ = 0;
     bool writing_ = false, close_after_write_ = false, finished_ = false;
     bool goodbye_ = false;  // the simulation said it ended (CloseConnection, or SimState finished)
+    bool refused_ = false;  // closing after a refusal: the peer is to read the Error first
     std::string close_reason_;
     uint64_t sent_ = 0;  // messages queued to the simulation on this connection
     std::string peer_;

@@ -109,6 +109,8 @@ TEST_F(Attacks, SimulationPortAdmitsOnlyTheSecret) {
     // The real link with a wrong secret is never listed, and backs off (SimLink.RefusedLinkBacksOff...).
     TestSimulation stranger(server->sim_port(), "stranger", 64, 48, 50, "not-the-secret");
     EXPECT_TRUE(eventually([&] { return stranger.link().refusals() >= 2; }));
+    // The server's Error reaches it before the close (no reset discards it): it can say why.
+    EXPECT_NE(stranger.link().last_error().find("wrong simulation secret"), std::string::npos) << stranger.link().last_error();
     EXPECT_FALSE(listed("stranger", ""));
     TestSimulation real(server->sim_port(), "real");
     EXPECT_TRUE(eventually([&] { return listed("real"); }));

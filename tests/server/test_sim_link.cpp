@@ -206,7 +206,11 @@ TEST(SimLink, RefusedLinkBacksOffAndSaysWhyOnce) {
         ++accepted;
         Peer peer(fd);
         peer.send(make_error("Authenticate: wrong simulation secret; closed"));
-    }  // each peer closes as it goes
+        // As the server does: no more to say, the rest of the introduction read and dropped (a
+        // close with unread bytes would reset the connection before the link reads the Error).
+        ::shutdown(fd, SHUT_WR);
+        peer.closed_by_peer(500ms);
+    }
     done = true;
     sender.join();
     // Waits of at least 10, 20, 40, 80 ms, then at least 100 ms each: in 1.5 s at most

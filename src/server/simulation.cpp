@@ -162,8 +162,8 @@ void Simulation::watch_partial_message() {
     message_timer_.expires_after(std::chrono::milliseconds(settings_.message_timeout_ms));
     message_timer_.async_wait([self = shared_from_this(), started = messages_read_](boost::system::error_code ec) {
         if (ec || self->finished_ || self->messages_read_ != started || self->decoder_.buffered() == 0) return;
+        // (finish gives the buffers back, or the read under way does once the close ends it)
         self->finish("a message begun " + std::to_string(self->settings_.message_timeout_ms) + " ms ago is still not complete; closed");
-        self->release_buffers();
     });
 }
 

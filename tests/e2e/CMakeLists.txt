@@ -12,6 +12,13 @@ if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
 endif()
 add_test(NAME soak COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/soak.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/soak)
 set_tests_properties(soak PROPERTIES LABELS "cpu;mpi;e2e" TIMEOUT 900 RUN_SERIAL TRUE COST 1000 ENVIRONMENT "${soak_env}")
+# The same with an attacker beside the honest clients (issue 15): 4 honest and 4 attacked phases.
+set(soak_attack_env "${mpi_env}" "IRIS_SOAK_ATTACKER=1" "IRIS_SOAK_SECONDS=40")
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  list(APPEND soak_attack_env "IRIS_SOAK_SECONDS=20")
+endif()
+add_test(NAME soak_attack COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/soak.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/soak_attack)
+set_tests_properties(soak_attack PROPERTIES LABELS "cpu;mpi;e2e" TIMEOUT 1200 RUN_SERIAL TRUE COST 900 ENVIRONMENT "${soak_attack_env}")
 foreach(fault server-restart rank-killed client-vanishes)
   string(REPLACE "-" "_" test_name "fault_${fault}")
   add_test(NAME ${test_name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${test_name} ${fault})
@@ -23,3 +30,7 @@ set_tests_properties(output_failure PROPERTIES LABELS "cpu;e2e" TIMEOUT 300 ENVI
 set_tests_properties(fault_client_vanishes PROPERTIES COST 36)
 set_tests_properties(fault_rank_killed fault_server_restart PROPERTIES COST 31)
 set_tests_properties(slow_viewers PROPERTIES COST 27)
+# The attacks of issue 15 (docs/SECURITY.md): fake simulations, places held, floods, a server out of
+# file descriptors; the honest clients beside them must be served.
+add_test(NAME server_attack COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/attack.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/server_attack)
+set_tests_properties(server_attack PROPERTIES LABELS "cpu;mpi;e2e" TIMEOUT 300 ENVIRONMENT "${mpi_env}")

@@ -1,7 +1,8 @@
 # Sourced by the end-to-end tests: a fresh WORK folder, cleanup of every started process, and
 # iris-server on free loopback ports. Sets server, sim_port, http_port, server_pid and client()
 # (steering with TOKEN). `server_prefix` (an array, e.g. (taskset -c 1)) runs the server under a
-# command; `launch_server SIM_PORT HTTP_PORT` starts it again on given ports (a restart).
+# command; `launch_server SIM_PORT HTTP_PORT` starts it again on given ports (a restart). The
+# simulation secret is in $sim_token_file (the same across restarts): iris-sim --insitu.tokenfile.
 #   start_server BUILD WORK TOKEN
 # How long a test waits for something that must happen (the server's ports, a simulation in the
 # list, a state, a frame) before it calls that a failure: a cut-off that turns a hang into a
@@ -20,6 +21,7 @@ wait_for() {
 }
 pids=()
 server_prefix=()
+server_args=()  # more flags for iris-server
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   wait 2> /dev/null || true
@@ -29,7 +31,9 @@ launch_server() {
   local log=$server_work/server.log
   # The old log goes first: its port lines must not pass for the new server's.
   if [ -f "$log" ]; then cat "$log" >> "$server_work/server.log.old" && rm -f "$log"; fi
-  "${server_prefix[@]}" "$server_build/apps/iris-server" --sim-port "$1" --http-port "$2" --token "$client_token" > "$log" 2>&1 &
+  sim_token_file=$server_work/sim-token
+  "${server_prefix[@]}" "$server_build/apps/iris-server" --sim-port "$1" --http-port "$2" --token "$client_token" \
+    --sim-token-file "$sim_token_file" ${server_args[@]+"${server_args[@]}"} > "$log" 2>&1 &
   server_pid=$!
   pids+=($server_pid)
   wait_for "$patience" grep -q '^http-port' "$log" || true

@@ -27,7 +27,9 @@ fi
 # What the ASan + UBSan pass leaves out by default, each run in full by the plain suite above:
 #  - the compositing rank sweep but 1, 3 and 4 ranks, which reach every strategy's code, folding
 #    included (the other counts add minutes under ASan, not paths);
-#  - the long physics validations, whose kernels sim_unit, sim_thermal and sim_mpi_8 run too;
+#  - the long physics validations and the scenario runs at the demo's size, whose kernels sim_unit,
+#    sim_thermal, sim_absorber and sim_mpi_8 run too;
+#  - soak_attack: its server paths are those of server_attack and soak, both run;
 #  - the browser test and the web client's unit test: what they add to the e2e tests (the same
 #    server and simulation paths) is JavaScript, which no sanitizer sees;
 #  - bench_all_quick: its C++ is that of iris_bench_smoke, iris_bench_pic_smoke and the e2e tests;
@@ -46,7 +48,7 @@ case "${IRIS_SANITIZE:-1}" in
   0) ;;
   all) timed scripts/sanitize.sh ;;
   *) IRIS_SANITIZE_SKIP_TARGETS=$skip_targets timed scripts/sanitize.sh \
-       -E "mpi_composite_[2568]\$|sim_(langmuir|weibel|khi|vacuum)\$|^browser_client\$|^web_client_unit\$|^bench_all_quick\$${replays:+|^fuzz_replay_($replays)\$}" ;;
+       -E "mpi_composite_[2568]\$|sim_(langmuir|weibel|khi|vacuum|lwfa|scenarios)\$|^soak_attack\$|^browser_client\$|^web_client_unit\$|^bench_all_quick\$${replays:+|^fuzz_replay_($replays)\$}" ;;
 esac
 if [ "${IRIS_TSAN:-1}" != 0 ]; then timed scripts/tsan.sh; fi
 echo "test.sh: all passed in $SECONDS s"

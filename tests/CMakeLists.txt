@@ -91,6 +91,8 @@ set_tests_properties(sim_openpmd PROPERTIES LABELS "cpu;mpi;sim" TIMEOUT 300 SKI
 # scripts/test.sh on the loaded 2-core machine (2026-12-18, ctest -j3, a CPU hog beside it); it
 # orders, it bounds nothing.
 set_tests_properties(sim_weibel PROPERTIES COST 400)
+set_tests_properties(sim_scenarios PROPERTIES COST 300)
+set_tests_properties(sim_lwfa PROPERTIES COST 200)
 set_tests_properties(unit PROPERTIES COST 280)
 set_tests_properties(mpi_composite_2 PROPERTIES COST 240)
 set_tests_properties(sim_khi mpi_composite_4 PROPERTIES COST 230)

@@ -288,6 +288,12 @@ private:
             if (scene_changed) link_->send(net::make_json_text(net::MessageId::SceneState, scene_to_json(state_.scene)));
             if (state_changed) link_->send(net::make_sim_state(sim_state()));
         }
+        // Paused between two frame steps, the fields in memory are those of the step it holds: they
+        // become the frame's data, so that what a paused run shows is the step it says it is at.
+        if (state_.paused && step != data_step_) {
+            data_fresh_ = true;
+            data_step_ = step;
+        }
         view_changed_ |= scene_changed;
         stream_due_ |= data_fresh_ || scene_changed;
         const bool next_step_renders = (step + 1) >= uint64_t(start_) && (step + 1 - uint64_t(start_)) % uint64_t(period_) == 0;

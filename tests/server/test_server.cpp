@@ -261,7 +261,7 @@ TEST_F(Server, UnansweredImageRequestIsGivenUp) {
         }
     }
     EXPECT_TRUE(acknowledged);
-    EXPECT_GE(std::chrono::steady_clock::now() - asked, std::chrono::milliseconds(s.request_timeout_ms))
+    EXPECT_GE(std::chrono::steady_clock::now() - asked, std::chrono::milliseconds(s.image_request_timeout_ms))
         << "the request was given up before its time";
     // The answer to the first request comes after all: nobody gets it.
     std::vector<uint8_t> rgb(16 * 16 * 3, 128);

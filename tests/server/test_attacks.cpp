@@ -333,7 +333,7 @@ TEST_F(Attacks, WatchersImageRequestsAreRateLimited) {
     ASSERT_TRUE(watcher->receive_type("Simulation", 5s));
     const json request = {{"type", "RequestImage"}, {"value", {{"format", "jpeg"}}}};
     auto start = std::chrono::steady_clock::now();
-    int acked = 0, refused = 0;
+    int acked = 0, refused = 0, too_many = 0;
     for (int i = 0; i < 40; ++i) {
         watcher->send(request);
         for (;;) {  // the answer (Ack or Error), then its frame if it was acked
@@ -347,7 +347,13 @@ TEST_F(Attacks, WatchersImageRequestsAreRateLimited) {
                 break;
             }
             if (j["type"] == "Error") {
-                EXPECT_NE(j["message"].get<std::string>().find("too many images"), std::string::npos) << j.dump();
+                // Refused for the rate, or because the image last acknowledged is still on its way
+                // (the frame read after an Ack may be a stream frame that came first): either way
+                // not rendered, and the bound on `acked` below is what the rate limit must keep.
+                const std::string why = j["message"].get<std::string>();
+                EXPECT_TRUE(why.find("too many images") != std::string::npos || why.find("still on its way") != std::string::npos)
+                    << j.dump();
+                too_many += why.find("too many images") != std::string::npos;
                 ++refused;
                 std::this_thread::sleep_for(20ms);
                 break;
@@ -359,6 +365,7 @@ TEST_F(Attacks, WatchersImageRequestsAreRateLimited) {
     std::printf("%d of 40 watcher requests reached the simulation in %.2f s, %d refused\n", acked, seconds, refused);
     EXPECT_LE(acked, int(s.watcher_image_burst + s.watcher_images_per_s * seconds) + 1);
     EXPECT_GT(refused, 0);
+    std::printf("%d of the refusals for the rate\n", too_many);
     int reached = 0;
     for (auto& m : sim.received()) reached += m.id == MessageId::RequestImage;
     EXPECT_EQ(reached, acked);

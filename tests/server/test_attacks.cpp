@@ -245,7 +245,9 @@ TEST_F(Attacks, BufferedBytesAreBoundedForAllSimulations) {
                 at / 1e6, grown / 1e6, s.max_buffered_bytes / 1e6);
     // Without the budget the server would take all 56 MiB (a payload may be 64 MiB).
     EXPECT_LT(at, bytes.size());
+#ifndef __SANITIZE_THREAD__  // ThreadSanitizer's shadow memory grows with every byte touched
     EXPECT_LT(grown, size_t(16u << 20));
+#endif
     // Meanwhile the honest simulation's frames keep coming.
     int frames = 0;
     for (int i = 0; i < 20; ++i) frames += v->receive_frame(2s).has_value();

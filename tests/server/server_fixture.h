@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <fstream>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -14,6 +16,19 @@
 #include "server/server.h"
 
 namespace iris::test {
+
+// This process's resident memory (VmRSS), in bytes.
+inline size_t resident_bytes() {
+    std::ifstream status("/proc/self/status");
+    std::string key;
+    size_t kb = 0;
+    while (status >> key)
+        if (key == "VmRSS:") {
+            status >> kb;
+            break;
+        }
+    return kb * 1024;
+}
 
 using namespace std::chrono_literals;
 

@@ -73,18 +73,6 @@ net::Message frame_of(const std::vector<uint8_t>& bytes, int w, int h, const std
     return net::make_image(header, bytes);
 }
 
-size_t resident_bytes() {
-    std::ifstream status("/proc/self/status");
-    std::string key;
-    size_t kb = 0;
-    while (status >> key)
-        if (key == "VmRSS:") {
-            status >> kb;
-            break;
-        }
-    return kb * 1024;
-}
-
 // How many of the server's simulations the list shows.
 size_t listed_count(ServerFixture& f) { return f.list().size(); }
 

@@ -43,17 +43,6 @@ void expect_serving(ServerFixture& f, const std::string& name) {
     ASSERT_TRUE(v->receive_frame(kPatience).has_value()) << name;
 }
 
-size_t resident_bytes() {
-    std::ifstream status("/proc/self/status");
-    std::string key;
-    size_t kb = 0;
-    while (status >> key)
-        if (key == "VmRSS:") {
-            status >> kb;
-            break;
-        }
-    return kb * 1024;
-}
 }  // namespace
 
 TEST_F(Malformed, FromTheSimulationSide) {

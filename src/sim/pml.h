@@ -6,10 +6,10 @@
 // no frequency shift). σ grows from 0 at the layer's inner face to σ_max at the outer one as the
 // depth cubed. Half the usual optimum, σ_max = 0.4 (m + 1)/Δa (c = ε0 = 1; Taflove and Hagness
 // ch. 7 give 0.8 (m + 1)/Δa) reflects least on this grid, whose B advances in two half steps:
-// at normal incidence on λ = 12 cells it sends back 8e-3 of the amplitude from 8 layers, 5e-4 from
-// 16 and 1.3e-5 from 32 (the theoretical round trip through the layer, exp(−2σ_max nΔ/(m + 1)), is
-// 2.8e-6 at 16 and below 1e-11 at 32), where exponential damping of the same thickness sends back
-// 1.2e-2 (Absorber.* in tests/sim/validation_test.cpp).
+// at normal incidence on λ = 12 cells it sends back 7.5e-4 of the amplitude from 16 layers and
+// 2.1e-5 from 32 (the theoretical round trip through the layer, exp(−2σ_max nΔ/(m + 1)), is
+// 2.8e-6 at 16 and below 1e-11 at 32), where exponential damping of 16 layers sends back 1.3e-2
+// (Absorber.* in tests/sim/validation_test.cpp).
 // The Yee update runs unchanged everywhere and the layers add their ψ terms afterwards
 // (correct_e, correct_b), one kernel per axis over the owned cells inside that axis's layers;
 // ψ is kept only there, two components for E and two for B per axis.

@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -419,24 +420,12 @@ void receive_values(MPI_Comm comm, int from, T* values, long long n) {
 void send_floats(MPI_Comm comm, const float* values, long long n) { send_values(comm, values, n); }
 void receive_floats(MPI_Comm comm, int from, float* values, long long n) { receive_values(comm, from, values, n); }
 
-// This rank's particle data in the datasets' order: the in-cell position and the cell (plus the
-// window's offset) per axis, the momenta, the weighting.
-struct ParticleColumns {
-    std::vector<float> fraction[3];
-    std::vector<int32_t> cell[3];
-};
-
-ParticleColumns split_positions(const OpenPMDSpecies& sp, const OpenPMDGrid& grid) {
-    ParticleColumns out;
+// This rank's positionOffset columns: the window cells plus the window's offset.
+std::array<std::vector<int32_t>, 3> offset_cells(const OpenPMDSpecies& sp, const OpenPMDGrid& grid) {
+    std::array<std::vector<int32_t>, 3> out;
     for (int a = 0; a < 3; ++a) {
-        out.fraction[a].resize(size_t(sp.count));
-        out.cell[a].resize(size_t(sp.count));
-        for (long long i = 0; i < sp.count; ++i) {
-            const float x = sp.position[a][i];
-            const float c = std::floor(x);
-            out.fraction[a][size_t(i)] = std::min(x - c, std::nextafter(1.0f, 0.0f));  // x - floor(x) is exact
-            out.cell[a][size_t(i)] = int32_t(c) + grid.window_offset[a];
-        }
+        out[size_t(a)].resize(size_t(sp.count));
+        for (long long i = 0; i < sp.count; ++i) out[size_t(a)][size_t(i)] = sp.cell[a][i] + grid.window_offset[a];
     }
     return out;
 }
@@ -513,7 +502,7 @@ std::string write_openpmd(MPI_Comm comm_in, const std::string& file_pattern, con
     int missing = 0;  // a rank with particles but no arrays
     for (const OpenPMDSpecies& sp : species)
         for (int a = 0; a < 3; ++a)
-            if (sp.count > 0 && (!sp.position[a] || !sp.momentum[a] || !sp.weighting)) missing = 1;
+            if (sp.count > 0 && (!sp.cell[a] || !sp.offset[a] || !sp.momentum[a] || !sp.weighting)) missing = 1;
     MPI_Allreduce(MPI_IN_PLACE, &missing, 1, MPI_INT, MPI_MAX, comm);
     if (missing) throw Error("openPMD: a rank gives particles without their data");
     std::vector<long long> totals(size_t(species_count), 0);
@@ -571,11 +560,11 @@ std::string write_openpmd(MPI_Comm comm_in, const std::string& file_pattern, con
     // 3b. The particles, species by species, dataset by dataset, ranks in order.
     for (int s = 0; s < species_count; ++s) {
         const OpenPMDSpecies& sp = species[size_t(s)];
-        ParticleColumns columns = split_positions(sp, grid);
+        const std::array<std::vector<int32_t>, 3> cells_of = offset_cells(sp, grid);
         for (int d = 0; d < kParticleDatasets; ++d) {
             const bool cells = d >= 3 && d < 6;
-            const float* floats = d < 3 ? columns.fraction[d].data() : d >= 6 && d < 9 ? sp.momentum[d - 6] : sp.weighting;
-            const int32_t* ints = cells ? columns.cell[d - 3].data() : nullptr;
+            const float* floats = d < 3 ? sp.offset[d] : d >= 6 && d < 9 ? sp.momentum[d - 6] : sp.weighting;
+            const int32_t* ints = cells ? cells_of[size_t(d - 3)].data() : nullptr;
             if (rank != 0) {
                 if (cells) send_values(comm, ints, sp.count);
                 else send_values(comm, floats, sp.count);

@@ -61,10 +61,11 @@ struct OpenPMDSpecies {
     std::string particle_push = "Boris";  // ED-PIC particlePush: Boris, Vay, other
     double momentum_time_offset = 0;      // s: leap-frog momenta lag the positions by dt/2
     long long count = 0;
-    // Positions in cells of the window (x = 3.25: a quarter into cell 3), written as
-    // positionOffset (the cell plus the grid's window offset, int32) and position (the offset
-    // inside it, in [0, 1)), both with unitSI = the cell size: exact wherever the particle is.
-    const float* position[3] = {nullptr, nullptr, nullptr};
+    // Positions as a cell of the window and the offset inside it, in [0, 1), written as
+    // positionOffset (the cell plus the grid's window offset, int32) and position (the offset),
+    // both with unitSI = the cell size: exact wherever the particle is.
+    const int32_t* cell[3] = {nullptr, nullptr, nullptr};
+    const float* offset[3] = {nullptr, nullptr, nullptr};
     const float* momentum[3] = {nullptr, nullptr, nullptr};  // u = γβ: unitSI = m c (kg m/s)
     const float* weighting = nullptr;                        // real particles per macro-particle
 };

@@ -193,7 +193,7 @@ void Domain::add_guards(float* const* fields, int n, int components) {
     for (int axis = 0; axis < 3; ++axis) exchange_axis(fields, n, components, axis, true);
 }
 
-std::vector<float> Domain::exchange_particles(int axis, const std::vector<float> send[2]) {
+std::vector<PackedParticle> Domain::exchange_particles(int axis, const std::vector<PackedParticle> send[2]) {
     long long counts_out[2] = {(long long)send[0].size(), (long long)send[1].size()};
     long long counts_in[2] = {0, 0};
     MPI_Request requests[4];
@@ -209,20 +209,27 @@ std::vector<float> Domain::exchange_particles(int axis, const std::vector<float>
         MPI_Isend(&counts_out[s], 1, MPI_LONG_LONG, peer, 200 + axis * 2 + (1 - s), comm_, &requests[nreq++]);
     }
     check_mpi(MPI_Waitall(nreq, requests, MPI_STATUSES_IGNORE), "MPI_Waitall (particle counts)");
-    std::vector<float> received(size_t(counts_in[0] + counts_in[1]));
+    // One particle is one element of a contiguous type of its 4-byte words.
+    static_assert(sizeof(PackedParticle) == 10 * 4, "PackedParticle is ten 4-byte words");
+    MPI_Datatype particle;
+    MPI_Type_contiguous(int(sizeof(PackedParticle)), MPI_BYTE, &particle);
+    MPI_Type_commit(&particle);
+    std::vector<PackedParticle> received(size_t(counts_in[0] + counts_in[1]));
     nreq = 0;
     for (int s = 0; s < 2; ++s) {
         int peer = neighbor_[axis][s];
         if (peer < 0 || counts_in[s] == 0) continue;
-        MPI_Irecv(received.data() + (s == 0 ? 0 : counts_in[0]), int(counts_in[s]), MPI_FLOAT, peer,
+        MPI_Irecv(received.data() + (s == 0 ? 0 : counts_in[0]), int(counts_in[s]), particle, peer,
                   300 + axis * 2 + s, comm_, &requests[nreq++]);
     }
     for (int s = 0; s < 2; ++s) {
         int peer = neighbor_[axis][s];
         if (peer < 0 || counts_out[s] == 0) continue;
-        MPI_Isend(send[s].data(), int(counts_out[s]), MPI_FLOAT, peer, 300 + axis * 2 + (1 - s), comm_, &requests[nreq++]);
+        MPI_Isend(send[s].data(), int(counts_out[s]), particle, peer, 300 + axis * 2 + (1 - s), comm_, &requests[nreq++]);
     }
-    check_mpi(MPI_Waitall(nreq, requests, MPI_STATUSES_IGNORE), "MPI_Waitall (particles)");
+    const int code = MPI_Waitall(nreq, requests, MPI_STATUSES_IGNORE);
+    MPI_Type_free(&particle);
+    check_mpi(code, "MPI_Waitall (particles)");
     return received;
 }
 

@@ -3,6 +3,8 @@
 // added into the owner for deposited currents) and particles that leave a brick.
 #pragma once
 
+#include <cstdint>
+
 #include <mpi.h>
 
 #include <vector>
@@ -11,6 +13,15 @@
 #include "sim/layout.h"
 
 namespace iris::sim {
+
+// One particle as it travels between bricks or comes from the host: its window cell, the offset
+// inside it (species.h), momentum u = γβ and weighting.
+struct PackedParticle {
+    int32_t cell[3];
+    float offset[3];
+    float u[3];
+    float w;
+};
 
 class Domain {
 public:
@@ -42,9 +53,9 @@ public:
     // Adds guard cells into the owners' cells and zeroes the guards (currents, densities).
     void add_guards(float* const* fields, int n, int components = 3);
 
-    // Sends `send[side]` (floats) to the neighbour on each side of `axis` and returns what they
-    // sent, concatenated (low then high). Host memory. Collective along the axis.
-    std::vector<float> exchange_particles(int axis, const std::vector<float> send[2]);
+    // Sends `send[side]` to the neighbour on each side of `axis` and returns what they sent,
+    // concatenated (low then high). Host memory. Collective along the axis.
+    std::vector<PackedParticle> exchange_particles(int axis, const std::vector<PackedParticle> send[2]);
 
     // Sums over all ranks (host values).
     double sum(double v) const;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 #include "core/error.h"
 #include "io/openpmd.h"
@@ -78,17 +79,18 @@ MeshBrick collect_mesh_brick(Simulation& sim, long long particle_stride) {
             p.charge = s->charge() * kElementaryCharge;
             p.mass = s->mass() * kElectronMass;
             const size_t n = size_t(s->count());
-            std::vector<float> host(n);
-            auto sampled = [&](int component, std::vector<float>& out, float scale) {
-                detail::copy(Backend::cpu, host.data(), info.backend, s->component(component), n * sizeof(float));
+            auto sampled = [&](const auto* column, auto& out, float scale) {
+                std::remove_reference_t<decltype(out)> host(n);
+                detail::copy(Backend::cpu, host.data(), info.backend, column, n * sizeof(host[0]));
                 out.reserve(n / size_t(particle_stride) + 1);
                 for (size_t i = 0; i < n; i += size_t(particle_stride)) out.push_back(host[i] * scale);
             };
             for (int c = 0; c < 3; ++c) {
-                sampled(c, p.position[c], 1.0f);
-                sampled(3 + c, p.momentum[c], 1.0f);
+                sampled(s->cells(c), p.cell[c], 1);
+                sampled(s->component(c), p.offset[c], 1.0f);
+                sampled(s->component(3 + c), p.momentum[c], 1.0f);
             }
-            sampled(6, p.weighting, float(particle_stride));  // the sample stands for all it skips
+            sampled(s->component(6), p.weighting, float(particle_stride));  // the sample stands for all it skips
             b.species.push_back(std::move(p));
         }
     return b;
@@ -153,7 +155,8 @@ std::string write_mesh_brick(MPI_Comm comm, const std::string& pattern, const Me
         sp.momentum_time_offset = -0.5 * brick.dt;  // u^{n+½}, which moved the particles to x^{n+1}
         sp.count = (long long)p.weighting.size();
         for (int c = 0; c < 3; ++c) {
-            sp.position[c] = p.position[c].data();
+            sp.cell[c] = p.cell[c].data();
+            sp.offset[c] = p.offset[c].data();
             sp.momentum[c] = p.momentum[c].data();
         }
         sp.weighting = p.weighting.data();

@@ -29,7 +29,8 @@ struct MeshRecord {
 struct ParticleRecord {
     std::string name;
     double charge = 0, mass = 0;  // SI, of one real particle
-    std::vector<float> position[3], momentum[3], weighting;
+    std::vector<int32_t> cell[3];  // window cells
+    std::vector<float> offset[3], momentum[3], weighting;  // offset in the cell, [0, 1)
 };
 
 struct MeshBrick {

@@ -36,12 +36,14 @@ struct FieldRef {
     std::string unit;            // that SI unit's symbol ("V/m", "T", "A/m^2", "C/m^3", "J/m^3", "W/m^2")
 };
 
-// One species' particles, structure of arrays, in place. Positions are global cell coordinates
-// (x = 3.25 is a quarter into cell 3); momenta are u = γβ (dimensionless).
+// One species' particles, structure of arrays, in place. A position is a cell of the window and
+// the offset in [0, 1) inside it (cell 3, offset 0.25: a quarter into cell 3); momenta are u = γβ
+// (dimensionless).
 struct ParticleRef {
     std::string species;
     int64_t count = 0;
-    const float* position[3] = {nullptr, nullptr, nullptr};
+    const int* cell[3] = {nullptr, nullptr, nullptr};
+    const float* offset[3] = {nullptr, nullptr, nullptr};
     const float* momentum[3] = {nullptr, nullptr, nullptr};
     const float* weighting = nullptr;  // real particles per macro-particle
     double charge_si = 0, mass_si = 0;

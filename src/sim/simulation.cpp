@@ -194,7 +194,7 @@ void Simulation::shift_window() {
     d.fill_guards(eb, 2);
     ++window_offset_y_;
     for (auto& s : species_) {
-        s->shift_y(1.0f);
+        s->shift_y(1);
         s->migrate(d);  // drops what fell behind the window, hands the rest down
     }
     if (d.at_boundary(1, 1))
@@ -418,7 +418,8 @@ ParticleRef Simulation::particles(const std::string& name) {
     r.species = name;
     r.count = s->count();
     for (int c = 0; c < 3; ++c) {
-        r.position[c] = s->component(c);
+        r.cell[c] = s->cells(c);
+        r.offset[c] = s->component(c);
         r.momentum[c] = s->component(3 + c);
     }
     r.weighting = s->component(6);

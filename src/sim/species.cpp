@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "core/error.h"
 #include "sim/launch.h"
@@ -18,7 +19,8 @@ Species::Species(Backend backend, std::string name, double charge, double mass, 
 ParticleArrays Species::arrays() {
     ParticleArrays a;
     for (int c = 0; c < 3; ++c) {
-        a.x[c] = data_[c].data();
+        a.cell[c] = cell_[c].data();
+        a.offset[c] = data_[c].data();
         a.u[c] = data_[3 + c].data();
     }
     a.w = data_[6].data();
@@ -46,11 +48,13 @@ Int3 lattice_for(int ppc) {
 void Species::reserve(int64_t n) {
     if (n <= capacity_) return;
     int64_t capacity = std::max<int64_t>(n, capacity_ + capacity_ / 4 + 1024);
-    for (auto& d : data_) {
-        Buffer<float> grown(backend_, size_t(capacity));
-        if (count_) detail::copy(backend_, grown.data(), backend_, d.data(), size_t(count_) * sizeof(float));
-        d = std::move(grown);
-    }
+    auto grow = [&](auto& column) {
+        std::remove_reference_t<decltype(column)> grown(backend_, size_t(capacity));
+        if (count_) detail::copy(backend_, grown.data(), backend_, column.data(), size_t(count_) * sizeof(*column.data()));
+        column = std::move(grown);
+    };
+    for (auto& c : cell_) grow(c);
+    for (auto& d : data_) grow(d);
     flags_ = Buffer<int>(backend_, size_t(capacity));
     list_ = Buffer<int>(backend_, size_t(capacity));
     fill_ = Buffer<int>(backend_, size_t(capacity));
@@ -77,17 +81,18 @@ void load_kernel(Backend backend, ParticleArrays a, int64_t first, const Layout 
         int gx = box.lo.x + i - l.guard + l.lo.x, gy = box.lo.y + j - l.guard + l.lo.y, gz = box.lo.z + k - l.guard + l.lo.z;
         int py = gy + offset_y;
         uint64_t key = uint64_t(gx) + uint64_t(p.global_cells.x) * (uint64_t(py) + (1ull << 32) * uint64_t(gz));
-        float x, y, z;
+        float ox, oy, oz;  // the offsets inside cell (gx, gy, gz)
         if (p.placement == Placement::lattice) {
             const int qx = q % p.lattice.x, qy = (q / p.lattice.x) % p.lattice.y, qz = q / (p.lattice.x * p.lattice.y);
-            x = float(gx) + (float(qx) + 0.5f) / float(p.lattice.x);
-            y = float(gy) + (float(qy) + 0.5f) / float(p.lattice.y);
-            z = float(gz) + (float(qz) + 0.5f) / float(p.lattice.z);
+            ox = (float(qx) + 0.5f) / float(p.lattice.x);
+            oy = (float(qy) + 0.5f) / float(p.lattice.y);
+            oz = (float(qz) + 0.5f) / float(p.lattice.z);
         } else {
-            x = float(gx) + uniform(p.seed, key, q, 0);
-            y = float(gy) + uniform(p.seed, key, q, 1);
-            z = float(gz) + uniform(p.seed, key, q, 2);
+            ox = uniform(p.seed, key, q, 0);
+            oy = uniform(p.seed, key, q, 1);
+            oz = uniform(p.seed, key, q, 2);
         }
+        const double x = double(gx) + ox;
         // Momenta draw from their own seed, so that two species loaded with the same position
         // seed share positions (a neutral start) and still move independently.
         uint64_t ms = p.momentum_seed;
@@ -96,18 +101,21 @@ void load_kernel(Backend backend, ParticleArrays a, int64_t first, const Layout 
         float uz = p.thermal_u * normal(ms, key, q, 5);
         if (p.drift == Drift::counter_streaming_y) uy += (q % 2 == 0 ? 1.0f : -1.0f) * p.drift_u;
         if (p.drift == Drift::shear_y) {
-            float middle = x >= 0.25f * p.global_cells.x && x < 0.75f * p.global_cells.x ? 1.0f : -1.0f;
+            float middle = x >= 0.25 * p.global_cells.x && x < 0.75 * p.global_cells.x ? 1.0f : -1.0f;
             uy += middle * p.drift_u;
         }
-        if (p.drift == Drift::wave_x) ux += p.drift_u * sinf(6.28318530718f * float(p.mode) * x / float(p.global_cells.x));
+        if (p.drift == Drift::wave_x) ux += p.drift_u * float(sin(6.283185307179586 * p.mode * x / p.global_cells.x));
         int64_t s = first + t;
-        a.x[0][s] = x;
-        a.x[1][s] = y;
-        a.x[2][s] = z;
+        a.cell[0][s] = gx;
+        a.cell[1][s] = gy;
+        a.cell[2][s] = gz;
+        a.offset[0][s] = ox;
+        a.offset[1][s] = oy;
+        a.offset[2][s] = oz;
         a.u[0][s] = ux;
         a.u[1][s] = uy;
         a.u[2][s] = uz;
-        a.w[s] = p.weight * profile(p, y + float(offset_y));
+        a.w[s] = p.weight * profile(p, float(py) + oy);
     });
 }
 
@@ -119,19 +127,19 @@ void flag_empty(Backend backend, ParticleArrays a, int64_t count, int* flags, in
     });
 }
 
-// Flags particles outside [lo, hi) along `axis`: 1 to the low neighbour, 2 to the high one,
-// 3 dropped (open boundary). Periodic wraps are applied to the position here.
-void flag_leaving(Backend backend, ParticleArrays a, int64_t count, int axis, float lo, float hi, float global,
-                  bool low_open, bool high_open, bool wrap_low, bool wrap_high, int* flags, int* list, int* counter) {
+// Flags particles outside cells [lo, hi) along `axis`: 1 to the low neighbour, 2 to the high
+// one, 3 dropped (open boundary). Periodic wraps are applied to the cell here (exact).
+void flag_leaving(Backend backend, ParticleArrays a, int64_t count, int axis, int lo, int hi, int global, bool low_open,
+                  bool high_open, bool wrap_low, bool wrap_high, int* flags, int* list, int* counter) {
     launch(backend, "flag leaving particles", count, [=] IRIS_CPU_GPU(int64_t i) {
-        float x = a.x[axis][i];
+        const int cell = a.cell[axis][i];
         int leave = 0;
-        if (x < lo) {
+        if (cell < lo) {
             leave = low_open ? 3 : 1;
-            if (wrap_low) a.x[axis][i] = x + global >= global ? nextafterf(global, 0.0f) : x + global;  // stay below `global`
-        } else if (x >= hi) {
+            if (wrap_low) a.cell[axis][i] = cell + global;
+        } else if (cell >= hi) {
             leave = high_open ? 3 : 2;
-            if (wrap_high) a.x[axis][i] = x - global;
+            if (wrap_high) a.cell[axis][i] = cell - global;
         }
         flags[i] = leave;
         if (leave) list[atomic_increment(counter)] = int(i);
@@ -139,35 +147,29 @@ void flag_leaving(Backend backend, ParticleArrays a, int64_t count, int axis, fl
 }
 
 // Periodic wrap within one brick (one rank along a periodic axis): nobody leaves.
-void wrap_only(Backend backend, ParticleArrays a, int64_t count, int axis, float global) {
+void wrap_only(Backend backend, ParticleArrays a, int64_t count, int axis, int global) {
     launch(backend, "wrap particles", count, [=] IRIS_CPU_GPU(int64_t i) {
-        float x = a.x[axis][i];
-        if (x < 0.0f) {
-            x += global;
-            if (x >= global) x = nextafterf(global, 0.0f);  // -tiny + global rounds to global
-            a.x[axis][i] = x;
-        } else if (x >= global) {
-            a.x[axis][i] = x - global;
-        }
+        const int cell = a.cell[axis][i];
+        if (cell < 0) a.cell[axis][i] = cell + global;
+        else if (cell >= global) a.cell[axis][i] = cell - global;
     });
 }
 
 void pack_leaving(Backend backend, ParticleArrays a, int64_t m, const int* list, const int* flags, int* counters,
-                  float* out, int64_t side_capacity) {
+                  PackedParticle* out, int64_t side_capacity) {
     launch(backend, "pack leaving particles", m, [=] IRIS_CPU_GPU(int64_t t) {
         int i = list[t];
         int f = flags[i];
         if (f != 1 && f != 2) return;
         int side = f - 1;
         int slot = atomic_increment(&counters[1 + side]);
-        float* o = out + (side * side_capacity + slot) * Species::kFloats;
-        o[0] = a.x[0][i];
-        o[1] = a.x[1][i];
-        o[2] = a.x[2][i];
-        o[3] = a.u[0][i];
-        o[4] = a.u[1][i];
-        o[5] = a.u[2][i];
-        o[6] = a.w[i];
+        PackedParticle& o = out[side * side_capacity + slot];
+        for (int c = 0; c < 3; ++c) {
+            o.cell[c] = a.cell[c][i];
+            o.offset[c] = a.offset[c][i];
+            o.u[c] = a.u[c][i];
+        }
+        o.w = a.w[i];
     });
 }
 
@@ -190,7 +192,8 @@ void fill_holes(Backend backend, ParticleArrays a, int64_t count, int64_t m, con
         if (t >= n) return;
         int to = holes[t], from = fillers[t];
         for (int c = 0; c < 3; ++c) {
-            a.x[c][to] = a.x[c][from];
+            a.cell[c][to] = a.cell[c][from];
+            a.offset[c][to] = a.offset[c][from];
             a.u[c][to] = a.u[c][from];
         }
         a.w[to] = a.w[from];
@@ -222,13 +225,21 @@ void Species::compact(int64_t m) {
     count_ -= m;
 }
 
-void Species::append(const std::vector<float>& packed) {
-    int64_t n = int64_t(packed.size()) / kFloats;
+void Species::append(const std::vector<PackedParticle>& packed) {
+    int64_t n = int64_t(packed.size());
     if (n == 0) return;
     reserve(count_ + n);
+    std::vector<int> cells(static_cast<size_t>(n));
     std::vector<float> column(static_cast<size_t>(n));
+    for (int c = 0; c < 3; ++c) {
+        for (int64_t i = 0; i < n; ++i) cells[size_t(i)] = packed[size_t(i)].cell[c];
+        detail::copy(backend_, cell_[c].data() + count_, Backend::cpu, cells.data(), size_t(n) * sizeof(int));
+    }
     for (int f = 0; f < kFloats; ++f) {
-        for (int64_t i = 0; i < n; ++i) column[size_t(i)] = packed[size_t(i * kFloats + f)];
+        for (int64_t i = 0; i < n; ++i) {
+            const PackedParticle& q = packed[size_t(i)];
+            column[size_t(i)] = f < 3 ? q.offset[f] : f < 6 ? q.u[f - 3] : q.w;
+        }
         detail::copy(backend_, data_[f].data() + count_, Backend::cpu, column.data(), size_t(n) * sizeof(float));
     }
     count_ += n;
@@ -237,7 +248,7 @@ void Species::append(const std::vector<float>& packed) {
 void Species::migrate(Domain& d) {
     const Layout& l = d.layout();
     for (int axis = 0; axis < 3; ++axis) {
-        float global = float(d.global_cells()[axis]);
+        const int global = d.global_cells()[axis];
         int low = d.neighbor(axis, 0);
         if (low == d.rank() && count_) {  // periodic over one rank
             wrap_only(backend_, arrays(), count_, axis, global);
@@ -249,23 +260,23 @@ void Species::migrate(Domain& d) {
         if (count_) {
             counters_.zero();
             bool at_low = d.at_boundary(axis, 0), at_high = d.at_boundary(axis, 1);
-            flag_leaving(backend_, arrays(), count_, axis, float(l.lo[axis]), float(l.lo[axis] + l.cells[axis]), global,
+            flag_leaving(backend_, arrays(), count_, axis, l.lo[axis], l.lo[axis] + l.cells[axis], global,
                          at_low && d.neighbor(axis, 0) < 0, at_high && d.neighbor(axis, 1) < 0,
                          at_low && d.neighbor(axis, 0) >= 0, at_high && d.neighbor(axis, 1) >= 0, flags_.data(),
                          list_.data(), counters_.data());
             counters_.download(counts, 8);
             m = counts[0];
         }
-        std::vector<float> send[2];
+        std::vector<PackedParticle> send[2];
         if (m) {
-            if (send_.size() < size_t(2 * m * kFloats)) send_ = Buffer<float>(backend_, size_t(2 * m * kFloats));
+            if (send_.size() < size_t(2 * m)) send_ = Buffer<PackedParticle>(backend_, size_t(2 * m));
             pack_leaving(backend_, arrays(), m, list_.data(), flags_.data(), counters_.data(), send_.data(), m);
             counters_.download(counts, 8);
             for (int s = 0; s < 2; ++s) {
-                send[s].resize(size_t(counts[1 + s]) * kFloats);
+                send[s].resize(size_t(counts[1 + s]));
                 if (counts[1 + s])
-                    detail::copy(Backend::cpu, send[s].data(), backend_, send_.data() + s * m * kFloats,
-                                 send[s].size() * sizeof(float));
+                    detail::copy(Backend::cpu, send[s].data(), backend_, send_.data() + s * m,
+                                 send[s].size() * sizeof(PackedParticle));
             }
             compact(m);
         }
@@ -273,9 +284,9 @@ void Species::migrate(Domain& d) {
     }
 }
 
-void Species::shift_y(float cells) {
+void Species::shift_y(int cells) {
     if (!count_) return;
-    float* y = data_[1].data();
+    int* y = cell_[1].data();
     launch(backend_, "shift particles", count_, [=] IRIS_CPU_GPU(int64_t i) { y[i] -= cells; });
 }
 
@@ -287,26 +298,27 @@ void push_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, Vec
     using S = Shape<Order>;
     constexpr int support = S::support;
     constexpr int W = support + 2;  // the Esirkepov window: old support plus one node each side
-    // Shapes are computed from the global position itself (x - floor(x) is exact), and only the
-    // integer node index is moved into storage coordinates: every rank, before and after a
-    // migration, then sees bit-identical weights for the same particle, which is what keeps the
-    // deposited current exactly charge-conserving across brick borders.
+    // Shapes are computed from the offset inside the cell alone (a shape's weights depend only on
+    // the position relative to its nodes), and the integer cell places them: every rank, before
+    // and after a migration, sees bit-identical weights for the same particle, which is what keeps
+    // the deposited current exactly charge-conserving across brick borders.
     const int origin[3] = {l.lo.x - l.guard, l.lo.y - l.guard, l.lo.z - l.guard};
     const int o0 = origin[0], o1 = origin[1], o2 = origin[2];
     const int64_t sy = l.stride(1), sz = l.stride(2), volume = l.volume();
     launch(backend, "push and deposit", count, [=] IRIS_CPU_GPU(int64_t i) {
         const int org[3] = {o0, o1, o2};
-        float x0[3] = {a.x[0][i], a.x[1][i], a.x[2][i]};
+        const int cell0[3] = {a.cell[0][i], a.cell[1][i], a.cell[2][i]};
+        const float x0[3] = {a.offset[0][i], a.offset[1][i], a.offset[2][i]};
         int node[3], half[3];
         float wn[3][support], wh[3][support];
         IRIS_UNROLL
         for (int c = 0; c < 3; ++c) {
-            int n = S::first_node(x0[c]);
+            int n = S::first_node(x0[c]);  // relative to the cell
             S::weights(x0[c], n, wn[c]);
-            node[c] = n - org[c];
+            node[c] = cell0[c] + n - org[c];
             int h = S::first_node(x0[c] - 0.5f);
             S::weights(x0[c] - 0.5f, h, wh[c]);
-            half[c] = h - org[c];
+            half[c] = cell0[c] + h - org[c];
         }
         // Gather on the staggered grid: a component half a cell off along an axis takes the
         // shifted weights there.
@@ -329,15 +341,23 @@ void push_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, Vec
         Vec3 u{a.u[0][i], a.u[1][i], a.u[2][i]};
         u = push(p.pusher, u, e, b, p.qm_dt2);
         float inv_gamma = 1.0f / sqrtf(1.0f + dot(u, u));
+        // The move (under a cell a step): the offset changes, a crossing moves the cell.
         float x1[3];
+        int cell1[3];
         IRIS_UNROLL
-        for (int c = 0; c < 3; ++c) x1[c] = x0[c] + u[c] * inv_gamma * p.dt * p.inv_d[c];
+        for (int c = 0; c < 3; ++c) {
+            float x = x0[c] + u[c] * inv_gamma * p.dt * p.inv_d[c];
+            int crossed = int(floorf(x));
+            x -= float(crossed);
+            if (x >= 1.0f) x -= 1.0f, crossed += 1;  // -tiny + 1 rounds to 1
+            x1[c] = x;
+            cell1[c] = cell0[c] + crossed;
+            a.cell[c][i] = cell1[c];
+            a.offset[c][i] = x;
+        }
         a.u[0][i] = u.x;
         a.u[1][i] = u.y;
         a.u[2][i] = u.z;
-        a.x[0][i] = x1[0];
-        a.x[1][i] = x1[1];
-        a.x[2][i] = x1[2];
 
         // Esirkepov: shapes before (S0) and after (S1) the move on a common window starting one
         // node below the old support; the current along an axis is the running sum of the
@@ -350,7 +370,7 @@ void push_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, Vec
             float w1[support];
             int n1 = S::first_node(x1[c]);
             S::weights(x1[c], n1, w1);
-            int off = n1 - org[c] - first[c];  // 0, 1 or 2
+            int off = cell1[c] + n1 - org[c] - first[c];  // 0, 1 or 2
             IRIS_UNROLL
             for (int m = 0; m < W; ++m) {
                 float old_w = (m >= 1 && m <= support) ? wn[c][m - 1] : 0.0f;
@@ -423,15 +443,15 @@ void density_kernel(Backend backend, ParticleArrays a, int64_t count, Layout l, 
     constexpr int support = S::support;
     const int o0 = l.lo.x - l.guard, o1 = l.lo.y - l.guard, o2 = l.lo.z - l.guard;
     launch(backend, "deposit density", count, [=] IRIS_CPU_GPU(int64_t i) {
-        // The same weights as the current deposit (global positions, see push_kernel).
+        // The same weights as the current deposit (from the offsets, see push_kernel).
         const int org[3] = {o0, o1, o2};
         int node[3];
         float w[3][support];
         for (int c = 0; c < 3; ++c) {
-            float x = a.x[c][i] - shift;
+            float x = a.offset[c][i] - shift;
             int n = S::first_node(x);
             S::weights(x, n, w[c]);
-            node[c] = n - org[c];
+            node[c] = a.cell[c][i] + n - org[c];
         }
         float value;
         if (what == 0) {

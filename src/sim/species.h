@@ -1,6 +1,8 @@
-// One particle species as a structure of arrays (position in global cell coordinates of the
-// window, momentum u = γβ, weighting = real particles per macro-particle), and the particle
-// kernels: loading, the fused gather–push–deposit step, migration between bricks, densities.
+// One particle species as a structure of arrays (position as an integer cell of the window plus a
+// float offset in [0, 1) inside it, momentum u = γβ, weighting = real particles per
+// macro-particle), and the particle kernels: loading, the fused gather–push–deposit step, migration
+// between bricks, densities. A position stored as one float32 global coordinate would move in
+// steps of 2^-11 cells beyond cell 4096; the offset keeps 2^-24 anywhere (PIConGPU's scheme).
 #pragma once
 
 #include <cstdint>
@@ -17,7 +19,8 @@
 namespace iris::sim {
 
 struct ParticleArrays {
-    float* x[3] = {nullptr, nullptr, nullptr};
+    int* cell[3] = {nullptr, nullptr, nullptr};       // window cell per axis
+    float* offset[3] = {nullptr, nullptr, nullptr};   // position inside the cell, [0, 1)
     float* u[3] = {nullptr, nullptr, nullptr};
     float* w = nullptr;
 };
@@ -51,7 +54,8 @@ Int3 lattice_for(int ppc);
 
 class Species {
 public:
-    static constexpr int kFloats = 7;  // x y z ux uy uz w per particle in packed form
+    // Float columns: offset x y z, u x y z, w (component(f)); the cells are cells(axis).
+    static constexpr int kFloats = 7;
 
     Species(Backend backend, std::string name, double charge, double mass, bool pushed);
 
@@ -63,19 +67,20 @@ public:
     Backend backend() const { return backend_; }
     ParticleArrays arrays();
     const float* component(int f) const { return data_[f].data(); }
+    const int* cells(int axis) const { return cell_[axis].data(); }
 
     // Adds the particles of `cells` (storage box of the layout) at window offset `offset_y`
     // (physical y cell = window y + offset_y), dropping those where the profile is zero.
     void load(const Layout& l, Box3 cells, int offset_y, const PlasmaLoad& p);
-    // Appends packed particles (kFloats each) from host memory.
-    void append(const std::vector<float>& packed);
+    // Appends particles from host memory.
+    void append(const std::vector<PackedParticle>& packed);
     // Sends particles that left the brick to the neighbours (axis by axis, so diagonal moves
     // take two or three hops), wraps periodic axes, drops particles past open boundaries.
     void migrate(Domain& domain);
     // Removes every particle whose weighting is zero.
     void remove_empty();
-    // Moves every particle by `cells` along y (the moving window).
-    void shift_y(float cells);
+    // Moves every particle by `cells` along y (the moving window): exact, the cells change.
+    void shift_y(int cells);
 
 private:
     void reserve(int64_t n);
@@ -87,10 +92,11 @@ private:
     double charge_, mass_;
     bool pushed_;
     int64_t count_ = 0, capacity_ = 0;
+    Buffer<int> cell_[3];
     Buffer<float> data_[kFloats];
     Buffer<int> flags_, list_, fill_;
     Buffer<int> counters_;
-    Buffer<float> send_;
+    Buffer<PackedParticle> send_;
 };
 
 struct PushParams {

@@ -102,12 +102,12 @@ TEST(MovingWindow, FollowsTheLightAndKeepsThePlasma) {
     ASSERT_NE(e, nullptr);
     double count = sim.domain().sum(double(e->count()));
     EXPECT_EQ(count, 8.0 * 64 * 8);
-    std::vector<float> y(size_t(e->count()));
-    detail::copy(Backend::cpu, y.data(), c.backend, e->component(1), y.size() * sizeof(float));
+    std::vector<int> y(size_t(e->count()));
+    detail::copy(Backend::cpu, y.data(), c.backend, e->cells(1), y.size() * sizeof(int));
     const Layout& l = sim.fields().layout;
-    for (float v : y) {
-        EXPECT_GE(v, float(l.lo.y));
-        EXPECT_LT(v, float(l.lo.y + l.cells.y));
+    for (int v : y) {
+        EXPECT_GE(v, l.lo.y);
+        EXPECT_LT(v, l.lo.y + l.cells.y);
     }
 }
 

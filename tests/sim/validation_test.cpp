@@ -121,6 +121,70 @@ TEST(Langmuir, ColdPlasmaOscillatesAtThePlasmaFrequency) {
     EXPECT_NEAR(ratio, 1.0, 0.002);  // measured 2e-4 (CPU) and 7e-4 (H100, 64 ppc)
 }
 
+TEST(Langmuir, FrequencyIsUniformAlong8192Cells) {
+    // A cold wave of 64 wavelengths along 8192 cells, its frequency and amplitude measured in each
+    // eighth of the grid. The electrons move at most 5.7e-4 cells a step: far from the origin a
+    // position stored as a float32 global coordinate moves in steps of 2^-11 = 4.9e-4 cells there.
+    // Cells 10x longer across (a 1D wave, twice the step) and a lattice start (no noise) keep it
+    // cheap and clean.
+    SimConfig c = scenario_config("langmuir", {8192, 3, 3});
+    c.cell[1] = c.cell[2] = 10 * c.cell[0];
+    c.ppc = 1;
+    c.placement = Placement::lattice;
+    c.amplitude = 1e-3;
+    c.mode = 64;
+    c.shape = 1;
+    finish_config(c, 1);
+    Simulation sim(c, MPI_COMM_SELF);
+    const double wp = internal_plasma_frequency(sim);
+    const double dt = c.dt / sim.units().time;
+    constexpr int kParts = 8;
+    const int steps = int(2.2 * 2 * kPi / wp / dt);  // 2.2 periods: five zero crossings
+    const double k = 2 * kPi * c.mode / c.cells.x;
+    // The whole field against the leap-frog's cold wave (WarpX's Langmuir check): u^{-½} = u0 sin kx
+    // loaded at x⁰ with E⁰ = 0 gives ξⁿ = u0 Δt sin(ωnΔt) / sin(ωΔt) with sin(ωΔt/2) = ω_pΔt/2, and
+    // Eⁿ = ω_p² ξⁿ sin(k x) at the E_x points x = i + ½ (internal units).
+    const double omega = 2 / dt * std::asin(wp * dt / 2);
+    const double e0 = wp * wp * c.amplitude * dt / std::sin(omega * dt);
+    double worst = 0;
+    std::vector<double> series[kParts];
+    for (int n = 0; n < steps; ++n) {
+        sim.step();
+        std::vector<float> ex = test::owned_component(sim, sim.fields().e, 0);
+        double s[kParts] = {0};
+        const double phase = std::sin(omega * (n + 1) * dt);
+        for (size_t m = 0; m < ex.size(); ++m) {
+            const int i = int(m % size_t(c.cells.x));
+            const double shape = std::sin(k * (i + 0.5));
+            s[i * kParts / c.cells.x] += ex[m] * shape;
+            worst = std::max(worst, std::fabs(ex[m] - e0 * phase * shape));
+        }
+        for (int p = 0; p < kParts; ++p) series[p].push_back(s[p]);
+    }
+    std::printf("whole field: max |E_x - theory| = %.3g of the amplitude\n", worst / e0);
+    EXPECT_LT(worst / e0, 2e-3);  // measured 7.2e-4 (the wave's own nonlinearity k·ξ is 1e-3)
+    // With float32 global positions: 1.0003 in the first eighth, 1.0033 from cell 2048, 1.0183 from
+    // 4096, the amplitude there 2.5 % low. With cell + offset every eighth reads the same to 1e-5.
+    double ratio[kParts], amplitude[kParts];
+    for (int p = 0; p < kParts; ++p) {
+        ratio[p] = frequency_from_crossings(series[p], dt) / wp;
+        amplitude[p] = 0;
+        for (double v : series[p]) amplitude[p] = std::max(amplitude[p], std::fabs(v));
+        std::printf("cells %4d-%4d: omega / omega_p = %.6f, amplitude %.6g\n", p * c.cells.x / kParts,
+                    (p + 1) * c.cells.x / kParts - 1, ratio[p], amplitude[p]);
+    }
+    // The leap-frog's own cold root: sin(ω Δt/2) = ω_p Δt/2, 1e-4 above ω_p at ω_p Δt = 0.049.
+    const double leapfrog = 2 / (wp * dt) * std::asin(wp * dt / 2);
+    std::printf("leap-frog root %.6f\n", leapfrog);
+    for (int p = 0; p < kParts; ++p) {
+        EXPECT_NEAR(ratio[p] / leapfrog, 1.0, 3e-5) << "cells from " << p * c.cells.x / kParts;  // measured 9e-6
+        // The eighths agree to the printed digits; the bounds leave room for the order of float sums
+        // on another backend, 100x below what float32 global positions gave.
+        EXPECT_NEAR(ratio[p] / ratio[0], 1.0, 1e-5) << "cells from " << p * c.cells.x / kParts;
+        EXPECT_NEAR(amplitude[p] / amplitude[0], 1.0, 1e-4) << "cells from " << p * c.cells.x / kParts;
+    }
+}
+
 TEST(Langmuir, WarmPlasmaFollowsTheKineticRoot) {
     // k λ_D = 0.3 (11.9 keV): the thermal correction raises ω by 10 %, the reference is the kinetic
     // root of the loaded distribution (relativistic: 2 % below Bohm–Gross's fluid estimate).

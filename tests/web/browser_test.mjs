@@ -221,6 +221,22 @@ async function run() {
     await until("a frame in the second client", async () => (await iris(viewer, "s.framesShown")) > 0, 60000);
     check(await viewer.isVisible("#view-only"), "the second client is view-only without the token");
     check(await viewer.isDisabled("#pause"), "its steering controls are disabled");
+    check(await viewer.isDisabled("#quality") && await viewer.isDisabled("#adaptive"),
+      "the stream's quality controls too (the server refuses them from a watcher)");
+
+    // 3b. A wrong token is refused, and the page says so where the picture would be (its console's
+    // failed WebSocket is the expected refusal, so this page is not watched for errors).
+    if (opt.token) {
+      const wrong = await context.newPage();
+      await wrong.goto(`${base}/?sim=${encodeURIComponent(opt.sim)}&token=not-the-token`);
+      const said = await until("the refusal where the picture would be", async () => {
+        const text = await wrong.textContent("#placeholder");
+        return (await wrong.isVisible("#placeholder")) && /^Not connected to .*refused the steering token/.test(text) ? text : null;
+      }, 30000);
+      check(true, `a wrong token is said on the page: ${said}`);
+      await screenshot(wrong, "wrong-token");
+      await wrong.close();
+    }
 
     // 4. Pause: the state comes back from the simulation through the server, to both clients.
     await page.click("#pause");

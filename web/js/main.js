@@ -259,7 +259,17 @@ function showRates() {
 }
 
 function onStatus({ state, reason, inMs, refused }) {
-  if (refused) toast(`Not connected: ${reason}. Enter the right token in the gallery (F12), or clear it to watch.`, true);
+  if (refused) {
+    const advice = "Enter the right token in the gallery (F12), or clear it to watch.";
+    toast(`Not connected: ${reason}. ${advice}`, true);
+    // The placeholder says so too, instead of waiting for a frame that will not come.
+    if (!app.viewer.current) {
+      $("placeholder").hidden = false;
+      $("placeholder").textContent = `Not connected to ${app.connection.sim ?? "the simulation"}: ${reason}. ${advice}`;
+    }
+  } else if (state === "reconnecting" && reason && !app.viewer.current && app.connection.sim) {
+    $("placeholder").textContent = `Waiting for the first frame of ${app.connection.sim}… (${reason}; trying again)`;
+  }
   const label = {
     connecting: "connecting…",
     open: "connected",

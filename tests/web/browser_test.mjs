@@ -290,6 +290,24 @@ async function run() {
     await screenshot(page, "colormap");
     await screenshot(viewer, "viewer-colormap");
 
+    // 6b. Another background: the image and the space around it (the viewport) both take it.
+    await page.locator("#background").fill("#203048");
+    await until("the relayed SceneState background", () => iris(page, "s.scene.background && Math.abs(s.scene.background[2] - 72 / 255) < 0.01"));
+    const around = await until("the viewport around the image in the new background", async () => {
+      const bg = await page.evaluate(() => getComputedStyle(document.getElementById("viewport")).backgroundColor);
+      return bg === "rgb(32, 48, 72)" ? bg : null;
+    });
+    const corner = await until("the image's corner in the new background", async () => {
+      await page.waitForTimeout(300);
+      const img = await grab(page);
+      const [r, g, b] = img.data.slice(0, 3);
+      return Math.abs(r - 32) < 12 && Math.abs(g - 48) < 12 && Math.abs(b - 72) < 12 ? [r, g, b] : null;
+    });
+    check(true, `background #203048: around the image ${around}, the image's corner rgb(${corner.join(", ")})`);
+    await screenshot(page, "background");
+    await page.locator("#background").fill("#000000");
+    await until("the background back to black", () => iris(page, "s.scene.background && s.scene.background.every((c) => c === 0)"));
+
     // 7. While paused the time step stayed put (frames came, for the camera and the colours).
     await page.waitForTimeout(1500);  // a window in which the step must not move (not a bound)
     const stillStep = await iris(page, "s.frame.step");

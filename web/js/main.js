@@ -172,6 +172,9 @@ function setSources(names) {
 function onSceneState(scene) {
   app.scene = scene;
   steering.showScene(scene);
+  // The space around the image takes the scene's background too (the image is letterboxed).
+  if (Array.isArray(scene.background))
+    $("viewport").style.backgroundColor = `rgb(${scene.background.map((c) => Math.round(255 * c)).join(", ")})`;
   const sources = scene.sources ?? [];
   editors.forEach((editor, i) => {
     editor.setSourceName(sources[i]?.name ?? (i === 1 ? "none" : "—"));

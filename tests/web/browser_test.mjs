@@ -333,6 +333,13 @@ async function run() {
       `Save image downloads a PNG from the simulation (${download.suggestedFilename()}, ${bytes.length} bytes)`);
     check(bytes.readUInt32BE(16) === frame0.width * (frame0.scale ?? 1) && bytes.readUInt32BE(20) === frame0.height * (frame0.scale ?? 1),
       `the PNG is the full image size (${bytes.readUInt32BE(16)}×${bytes.readUInt32BE(20)})`);
+    // A watcher may save too, and gets the PNG however long the next frame takes (not the JPEG
+    // shown after a few seconds).
+    const [watched] = await Promise.all([viewer.waitForEvent("download", { timeout: 30000 }), viewer.click("#save-image")]);
+    const watchedFile = join(opt.artifacts, "saved-by-watcher.png");
+    await watched.saveAs(watchedFile);
+    check(watched.suggestedFilename().endsWith(".png") && readFileSync(watchedFile).subarray(1, 4).toString() === "PNG",
+      `a watcher's Save image downloads a PNG too (${watched.suggestedFilename()})`);
 
     // The panels fold to their read-outs (F11) and unfold again.
     await page.locator("#viewport").focus();

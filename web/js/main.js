@@ -203,6 +203,9 @@ function onMessage(msg) {
       if (!app.sources.includes(msg.value)) setSources([...app.sources, msg.value]);
       break;
     case "Error":
+      // A refused image request: save what is shown now instead of waiting for a PNG that will
+      // not come.
+      if (app.saveRequest && /^RequestImage:/.test(msg.message ?? "")) app.saveRequest.refused(msg.message);
       toast(`Server: ${msg.message}`, true);
       if (msg.source !== "simulation" && /token|not allowed|forbidden|view.?only/i.test(msg.message)) setCanSteer(false);
       break;
@@ -341,13 +344,18 @@ function saveImage() {
     saveShown();
     return;
   }
-  // Ask the simulation for a lossless frame (watchers may too); fall back to the shown one if
-  // none comes.
+  // Ask the simulation for a lossless frame (watchers may too). It comes with the next frame the
+  // simulation renders, which on a slow run can take seconds: wait as long as the server does
+  // (its image_request_timeout_ms, 10 s by default), or until it refuses, then save what is shown.
   clearTimeout(app.saveRequest?.timer);
-  app.saveRequest = { timer: setTimeout(() => {
+  const giveUp = (why) => {
+    clearTimeout(app.saveRequest?.timer);
     app.saveRequest = null;
     saveShown();
-  }, 3000) };
+    if (why) toast(`No PNG (${why}); saved the image as shown.`, true);
+  };
+  app.saveRequest = { timer: setTimeout(() => giveUp("none came within 12 s"), 12000), refused: giveUp };
+  toast("Asked the simulation for a lossless PNG of this view…");
   if (!app.connection.send(Msg.requestImage("png"))) {
     clearTimeout(app.saveRequest.timer);
     app.saveRequest = null;

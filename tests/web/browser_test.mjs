@@ -290,6 +290,27 @@ async function run() {
     await screenshot(page, "colormap");
     await screenshot(viewer, "viewer-colormap");
 
+    // 6a. Camera presets: the view from +z, straight down the z axis, y up; the physical time and
+    // the box's size beside the step.
+    const beforePreset = await grab(page);
+    await page.click('button.preset[data-view="+z"]');
+    const along = await until("the relayed camera looking down z", async () => {
+      const c = await iris(page, "s.scene.camera");
+      if (!c) return null;
+      const d = [0, 1, 2].map((a) => c.position[a] - c.focus[a]), n = Math.hypot(...d);
+      return d[2] / n > 0.999 && c.up[1] > 0.999 ? d.map((v) => v / n) : null;
+    });
+    const fromZ = await until("a different frame from +z", async () => {
+      await page.waitForTimeout(300);
+      const img = await grab(page);
+      return changed(beforePreset, img) > MIN_CHANGED && coverage(img) > MIN_COVERAGE ? img : null;
+    });
+    check(true, `the +z preset: view direction ${along.map((v) => v.toFixed(3)).join(", ")}, ${(changed(beforePreset, fromZ) * 100).toFixed(1)} % of the pixels changed`);
+    const time = await page.textContent("#sim-time"), boxSize = await page.textContent("#box-size");
+    check(/^t = [\d.]+ [fpnµm]?s$/.test(time), `the physical time beside the step: ${time}`);
+    check(/^· box [\d.]+ × [\d.]+ × [\d.]+ [fpnµm]?m$/.test(boxSize), `the box's size: ${boxSize}`);
+    await screenshot(page, "view-from-z");
+
     // 6b. Another background: the image and the space around it (the viewport) both take it.
     await page.locator("#background").fill("#203048");
     await until("the relayed SceneState background", () => iris(page, "s.scene.background && Math.abs(s.scene.background[2] - 72 / 255) < 0.01"));

@@ -88,6 +88,19 @@ export function defaultCamera(area, width, height, fovYDeg = 45) {
   return framingCamera(lo, hi, normalize(direction), up, width, height, 0.9, fovYDeg);
 }
 
+/**
+ * A view straight along one axis of the box, from its + or - side ("+x": the camera on the +x side
+ * looking towards -x), framed like the default view. Views along y (the laser's axis) keep z up,
+ * the others y.
+ */
+export function axisCamera(area, axis, sign, width, height, fovYDeg = 45) {
+  const lo = area.slice(0, 3), hi = area.slice(3, 6);
+  const direction = [0, 0, 0], up = [0, 0, 0];
+  direction[axis] = sign;
+  up[axis === 1 ? 2 : 1] = 1;
+  return framingCamera(lo, hi, direction, up, width, height, 0.9, fovYDeg);
+}
+
 function framingCamera(lo, hi, direction, up, width, height, fill, fovYDeg) {
   const centre = scale(add(lo, hi), 0.5);
   const aspect = width / height;

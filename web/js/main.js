@@ -4,7 +4,7 @@
 import { Connection } from "./connection.js";
 import { Msg, describeRanges } from "./protocol.js";
 import { CameraControls } from "./controls.js";
-import { DEFAULT_CAMERA, copyCamera, defaultCamera, length, sub } from "./camera.js";
+import { DEFAULT_CAMERA, axisCamera, copyCamera, defaultCamera, length, sub } from "./camera.js";
 import { TransferEditor } from "./transfer.js";
 import { SteeringControls } from "./steering.js";
 import { Panels } from "./panels.js";
@@ -140,8 +140,11 @@ const controls = new CameraControls($("viewport"), {
   },
 });
 
-function resetCamera() {
-  const c = resetCameraFor(app.simulation);
+function resetCamera(view = "oblique") {
+  const sim = app.simulation;
+  const c = view === "oblique" ? resetCameraFor(sim)
+    : sim?.area ? axisCamera(sim.area, "xyz".indexOf(view[1]), view[0] === "+" ? 1 : -1, sim.width, sim.height, app.scene.camera?.fov_y_deg ?? 45)
+    : null;
   if (!c) return;
   app.camera = c;
   app.cameraGuard.touch();
@@ -161,8 +164,26 @@ function onSimulation(value) {
     $("image").height = sim.height;
   }
   if (!app.camera) app.camera = sceneCamera();
+  const size = sim.area ? [0, 1, 2].map((a) => sim.area[a + 3] - sim.area[a]) : null;
+  $("box-size").textContent = size ? `· box ${siLength(size)}` : "";
   setCanSteer(app.canSteer);
 }
+
+// The SI prefix that keeps 1–999 before the point (femto up to one).
+function prefixFor(value) {
+  let chosen = [1e-15, "f"];
+  for (const p of [[1e-15, "f"], [1e-12, "p"], [1e-9, "n"], [1e-6, "µ"], [1e-3, "m"], [1, ""]]) if (Math.abs(value) >= p[0]) chosen = p;
+  return chosen;
+}
+const siTime = (s) => {
+  const [factor, prefix] = prefixFor(s);
+  return `${(s / factor).toPrecision(3)} ${prefix}s`;
+};
+// x × y × z in one unit, the largest extent's.
+const siLength = (size) => {
+  const [factor, prefix] = prefixFor(Math.max(...size));
+  return `${size.map((v) => (v / factor).toPrecision(3)).join(" × ")} ${prefix}m`;
+};
 
 function setSources(names) {
   app.sources = [...new Set(names)];
@@ -233,6 +254,7 @@ function onShown(frame) {
   const h = frame.header;
   $("placeholder").hidden = true;
   $("step").textContent = String(h.step);
+  $("sim-time").textContent = typeof h.time_s === "number" ? `t = ${siTime(h.time_s)}` : "";
   showRates();
   const t = h.timings ?? {};
   const ms = (k, label) => (typeof t[k] === "number" ? `${label} ${t[k].toFixed(1)}` : null);
@@ -378,7 +400,8 @@ function toast(text, isError = false) {
 const panels = new Panels(document.getElementById("hud"));
 const gallery = new Gallery($("gallery"), connect);
 
-$("reset-camera").addEventListener("click", resetCamera);
+$("reset-camera").addEventListener("click", () => resetCamera());
+for (const b of document.querySelectorAll("button.preset")) b.addEventListener("click", () => resetCamera(b.dataset.view));
 $("save-image").addEventListener("click", saveImage);
 $("open-gallery").addEventListener("click", () => gallery.show());
 $("close-gallery").addEventListener("click", () => gallery.hide());

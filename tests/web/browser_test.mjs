@@ -311,6 +311,40 @@ async function run() {
     check(/^· box [\d.]+ × [\d.]+ × [\d.]+ [fpnµm]?m$/.test(boxSize), `the box's size: ${boxSize}`);
     await screenshot(page, "view-from-z");
 
+    // 6a'. The view as a document and as a link. Download the scene document; load an edited copy
+    // (mode mip) and see the simulation take it; the page's address then carries that view, and a
+    // fresh page opened with it (and the token) sends it back after the view changed meanwhile.
+    const [sceneDownload] = await Promise.all([page.waitForEvent("download", { timeout: 20000 }), page.click("#download-scene")]);
+    const sceneFile = join(opt.artifacts, "scene.json");
+    await sceneDownload.saveAs(sceneFile);
+    const doc = JSON.parse(readFileSync(sceneFile, "utf8"));
+    check(sceneDownload.suggestedFilename().endsWith(".scene.json") && doc.camera && Array.isArray(doc.sources) && doc.mode === "alpha",
+      `Download scene writes the scene document (${sceneDownload.suggestedFilename()}: camera, ${doc.sources.length} sources, mode ${doc.mode})`);
+    const mipFile = join(opt.artifacts, "scene-mip.json");
+    writeFileSync(mipFile, JSON.stringify({ ...doc, mode: "mip" }));
+    const beforeLoad = await grab(page);
+    await page.setInputFiles("#load-scene-file", mipFile);
+    await until("the loaded scene (mode mip) relayed", () => iris(page, "s.scene.mode === 'mip'"));
+    await until("a different frame in mip", async () => {
+      await page.waitForTimeout(300);
+      return changed(beforeLoad, await grab(page)) > MIN_CHANGED;
+    });
+    check(await page.isChecked('input[name="mode"][value="mip"]'), "Load scene sends it: the simulation renders mip and the panel shows it");
+    const hash = await until("the view in the address", async () => {
+      const h = await page.evaluate(() => location.hash);
+      return /^#scene=[A-Za-z0-9_-]+$/.test(h) ? h : null;
+    });
+    await page.check('input[name="mode"][value="alpha"]');
+    await until("mode alpha again", () => iris(page, "s.scene.mode === 'alpha'"));
+    const linkPage = await context.newPage();
+    watch(linkPage, "link client", problems);
+    await linkPage.goto(`${base}/?sim=${encodeURIComponent(opt.sim)}&token=${encodeURIComponent(opt.token)}${hash}`);
+    await until("the link's view (mip) applied to the simulation", () => iris(page, "s.scene.mode === 'mip'"), 30000);
+    check(true, `a link to the view (${hash.length} characters) opens it: the simulation is back in mip`);
+    await linkPage.close();
+    await page.check('input[name="mode"][value="alpha"]');
+    await until("mode alpha again", () => iris(page, "s.scene.mode === 'alpha'"));
+
     // 6b. Another background: the image and the space around it (the viewport) both take it.
     await page.locator("#background").fill("#203048");
     await until("the relayed SceneState background", () => iris(page, "s.scene.background && Math.abs(s.scene.background[2] - 72 / 255) < 0.01"));

@@ -79,4 +79,20 @@ if [ "$status" -ne 0 ]; then
   echo "--- server log (tail) ---"; tail -n 40 "$artifacts/server.log" || true
   echo "--- simulation log (tail) ---"; tail -n 40 "$artifacts/sim.log" || true
 fi
+# The scene document the browser downloaded is one iris-render reads: rendered offline over small
+# volumes of its sources' names (zeros: the point is that the document is accepted whole).
+render_bin=$(dirname "$server_bin")/iris-render
+if [ "$status" -eq 0 ] && [ -x "$render_bin" ] && [ -f "$artifacts/scene.json" ]; then
+  python3 -c "import sys; open(sys.argv[1], 'wb').write(bytes(4 * 8 * 8 * 8))" "$artifacts/zeros.raw"
+  sources=$(python3 -c "import json, sys; print(' '.join(s['name'] for s in json.load(open(sys.argv[1]))['sources']))" "$artifacts/scene.json")
+  volumes=()
+  for s in $sources; do volumes+=(--volume "$s=$artifacts/zeros.raw"); done
+  if "$render_bin" "${volumes[@]}" --dims 8 8 8 --scene "$artifacts/scene.json" --out "$artifacts/scene-offline.png" \
+      --backend cpu > "$artifacts/render.log" 2>&1; then
+    echo "ok: iris-render --scene reads the downloaded scene document ($sources)"
+  else
+    echo "FAIL: iris-render refused the downloaded scene document:"; cat "$artifacts/render.log"; status=1
+  fi
+  rm -f "$artifacts/zeros.raw"
+fi
 exit "$status"

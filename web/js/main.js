@@ -53,6 +53,73 @@ function setToken(token) {
   $("token").value = app.token;
 }
 
+// --- a view in the address: #scene=<the scene document, base64url JSON> -----------------------------
+
+function encodeView(scene) {
+  const bytes = new TextEncoder().encode(JSON.stringify(scene));
+  let text = "";
+  for (const b of bytes) text += String.fromCharCode(b);
+  return btoa(text).replace(/\+/g, "-").replace(/\//g, "_").replace(/=+$/, "");
+}
+
+function decodeView(text) {
+  try {
+    const binary = atob(text.replace(/-/g, "+").replace(/_/g, "/"));
+    const doc = JSON.parse(new TextDecoder("utf-8", { fatal: true }).decode(Uint8Array.from(binary, (c) => c.charCodeAt(0))));
+    return doc && typeof doc === "object" && !Array.isArray(doc) ? doc : null;
+  } catch {
+    return null;
+  }
+}
+
+// The view a link brought, sent once the simulation's own scene has arrived (and the token allows).
+const linked = new URLSearchParams(location.hash.slice(1)).get("scene");
+app.linkedView = linked ? decodeView(linked) : null;
+if (linked && !app.linkedView) console.warn("iris: ignoring a malformed #scene in the address");
+
+function applyLinkedView() {
+  if (!app.linkedView) return;
+  const view = app.linkedView;
+  app.linkedView = null;
+  if (!app.canSteer) {
+    toast("This link carries a view; applying it needs the steering token (?token=…). Showing the simulation's current view.");
+    return;
+  }
+  if (steer(Msg.sceneUpdate(view))) toast("Applied the view of the link.");
+}
+
+function rememberViewInUrl(scene) {
+  if (app.linkedView) return;  // not before the link's own view has been sent
+  history.replaceState(null, "", `${location.pathname}${location.search}#scene=${encodeView(scene)}`);
+}
+
+function downloadScene() {
+  if (!app.scene || !Object.keys(app.scene).length) {
+    toast("No scene yet: connect to a simulation first.");
+    return;
+  }
+  const step = app.viewer.current?.header.step ?? 0;
+  const bytes = new TextEncoder().encode(JSON.stringify(app.scene, null, 2) + "\n");
+  download(bytes, "application/json", fileName(step, "scene.json"));
+  toast("Saved the scene document (iris-render --scene FILE, iris-sim --insitu.scene FILE).");
+}
+
+async function loadScene(file) {
+  let doc;
+  try {
+    doc = JSON.parse(await file.text());
+  } catch (e) {
+    toast(`${file.name}: not JSON (${e.message})`, true);
+    return;
+  }
+  if (!doc || typeof doc !== "object" || Array.isArray(doc)) {
+    toast(`${file.name}: not a scene document (a JSON object)`, true);
+    return;
+  }
+  // The simulation checks it with the scene's rules; a refusal comes back as an error.
+  if (steer(Msg.sceneUpdate(doc))) toast(`Sent ${file.name} to the simulation.`);
+}
+
 function rememberSimInUrl(name) {
   const params = new URLSearchParams(location.search);
   params.set("sim", name);
@@ -192,6 +259,8 @@ function setSources(names) {
 
 function onSceneState(scene) {
   app.scene = scene;
+  applyLinkedView();
+  rememberViewInUrl(scene);
   steering.showScene(scene);
   // The space around the image takes the scene's background too (the image is letterboxed).
   if (Array.isArray(scene.background))
@@ -401,6 +470,25 @@ const panels = new Panels(document.getElementById("hud"));
 const gallery = new Gallery($("gallery"), connect);
 
 $("reset-camera").addEventListener("click", () => resetCamera());
+$("download-scene").addEventListener("click", downloadScene);
+$("load-scene").addEventListener("click", () => $("load-scene-file").click());
+$("load-scene-file").addEventListener("change", (e) => {
+  const file = e.target.files?.[0];
+  e.target.value = "";
+  if (file) loadScene(file);
+});
+$("copy-link").addEventListener("click", async () => {
+  // Without the token: a link to share is not a key to steer.
+  const params = new URLSearchParams(location.search);
+  params.delete("token");
+  const link = `${location.origin}${location.pathname}?${params}${location.hash}`;
+  try {
+    await navigator.clipboard.writeText(link);
+    toast("Copied a link to this view (without the token).");
+  } catch {
+    toast(`The link to this view: ${link}`);
+  }
+});
 for (const b of document.querySelectorAll("button.preset")) b.addEventListener("click", () => resetCamera(b.dataset.view));
 $("save-image").addEventListener("click", saveImage);
 $("open-gallery").addEventListener("click", () => gallery.show());

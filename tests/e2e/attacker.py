@@ -259,7 +259,7 @@ async def image_requests(host, port, sim, until, report):
 
 async def foreign_pages(host, port, sim, until, pace, report):
     """Requests that name another host (a rebound DNS name) and upgrades from another site's page."""
-    tried = wrong = 0
+    tried = wrong = unanswered = 0
     while time.monotonic() < until:
         await pace.wait()
         await asyncio.sleep(0.05)
@@ -274,9 +274,14 @@ async def foreign_pages(host, port, sim, until, pace, report):
         status = await status_line(reader)
         close(writer)
         tried += 1
-        if status not in (403, 503):
+        # An answer must be the refusal (403, or 503 when this address is over its limits). No
+        # answer at all (the server closed a connection over this address's limit, or a loaded
+        # machine took longer than the read's timeout) serves nothing: counted apart.
+        if status == 0:
+            unanswered += 1
+        elif status not in (403, 503):
             wrong += 1
-    report.update({"foreign_tried": tried, "foreign_answered_wrongly": wrong})
+    report.update({"foreign_tried": tried, "foreign_answered_wrongly": wrong, "foreign_unanswered": unanswered})
 
 
 async def udp(host, info_port, until, report):

@@ -114,9 +114,13 @@ Domain::Domain(MPI_Comm comm, Int3 dims, Int3 cells, const bool periodic[3], int
         neighbor_[a][1] = high == MPI_PROC_NULL ? -1 : high;
     }
     layout_ = Layout::make(lo, n, guard);
+    static_assert(sizeof(PackedParticle) == 10 * 4, "PackedParticle is ten 4-byte words");
+    MPI_Type_contiguous(int(sizeof(PackedParticle)), MPI_BYTE, &particle_type_);
+    MPI_Type_commit(&particle_type_);
 }
 
 Domain::~Domain() {
+    if (particle_type_ != MPI_DATATYPE_NULL) MPI_Type_free(&particle_type_);
     if (comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
 }
 
@@ -209,27 +213,20 @@ std::vector<PackedParticle> Domain::exchange_particles(int axis, const std::vect
         MPI_Isend(&counts_out[s], 1, MPI_LONG_LONG, peer, 200 + axis * 2 + (1 - s), comm_, &requests[nreq++]);
     }
     check_mpi(MPI_Waitall(nreq, requests, MPI_STATUSES_IGNORE), "MPI_Waitall (particle counts)");
-    // One particle is one element of a contiguous type of its 4-byte words.
-    static_assert(sizeof(PackedParticle) == 10 * 4, "PackedParticle is ten 4-byte words");
-    MPI_Datatype particle;
-    MPI_Type_contiguous(int(sizeof(PackedParticle)), MPI_BYTE, &particle);
-    MPI_Type_commit(&particle);
     std::vector<PackedParticle> received(size_t(counts_in[0] + counts_in[1]));
     nreq = 0;
     for (int s = 0; s < 2; ++s) {
         int peer = neighbor_[axis][s];
         if (peer < 0 || counts_in[s] == 0) continue;
-        MPI_Irecv(received.data() + (s == 0 ? 0 : counts_in[0]), int(counts_in[s]), particle, peer,
+        MPI_Irecv(received.data() + (s == 0 ? 0 : counts_in[0]), int(counts_in[s]), particle_type_, peer,
                   300 + axis * 2 + s, comm_, &requests[nreq++]);
     }
     for (int s = 0; s < 2; ++s) {
         int peer = neighbor_[axis][s];
         if (peer < 0 || counts_out[s] == 0) continue;
-        MPI_Isend(send[s].data(), int(counts_out[s]), particle, peer, 300 + axis * 2 + (1 - s), comm_, &requests[nreq++]);
+        MPI_Isend(send[s].data(), int(counts_out[s]), particle_type_, peer, 300 + axis * 2 + (1 - s), comm_, &requests[nreq++]);
     }
-    const int code = MPI_Waitall(nreq, requests, MPI_STATUSES_IGNORE);
-    MPI_Type_free(&particle);
-    check_mpi(code, "MPI_Waitall (particles)");
+    check_mpi(MPI_Waitall(nreq, requests, MPI_STATUSES_IGNORE), "MPI_Waitall (particles)");
     return received;
 }
 

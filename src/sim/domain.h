@@ -66,6 +66,7 @@ private:
     void exchange_axis(float* const* fields, int n, int components, int axis, bool add);
     Backend backend_;
     MPI_Comm comm_ = MPI_COMM_NULL;
+    MPI_Datatype particle_type_ = MPI_DATATYPE_NULL;  // one PackedParticle, committed once
     int rank_ = 0;
     Int3 dims_, coords_, global_;
     bool periodic_[3];

@@ -83,7 +83,7 @@ fi
 # volumes of its sources' names (zeros: the point is that the document is accepted whole).
 render_bin=$(dirname "$server_bin")/iris-render
 if [ "$status" -eq 0 ] && [ -x "$render_bin" ] && [ -f "$artifacts/scene.json" ]; then
-  python3 -c "import sys; open(sys.argv[1], 'wb').write(bytes(4 * 8 * 8 * 8))" "$artifacts/zeros.raw"
+  head -c $((4 * 8 * 8 * 8)) /dev/zero > "$artifacts/zeros.raw"
   sources=$(python3 -c "import json, sys; print(' '.join(s['name'] for s in json.load(open(sys.argv[1]))['sources']))" "$artifacts/scene.json")
   volumes=()
   for s in $sources; do volumes+=(--volume "$s=$artifacts/zeros.raw"); done

@@ -447,11 +447,7 @@ function saveImage() {
   };
   app.saveRequest = { timer: setTimeout(() => giveUp("none came within 12 s"), 12000), refused: giveUp };
   toast("Asked the simulation for a lossless PNG of this view…");
-  if (!app.connection.send(Msg.requestImage("png"))) {
-    clearTimeout(app.saveRequest.timer);
-    app.saveRequest = null;
-    saveShown();
-  }
+  if (!app.connection.send(Msg.requestImage("png"))) giveUp();
 }
 
 let toastTimer = 0;

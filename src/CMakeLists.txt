@@ -8,8 +8,8 @@ target_link_libraries(iris_exec PUBLIC iris_core)
 
 add_library(iris_render STATIC
   render/expression.cpp render/renderer.cpp render/preintegration.cpp render/empty_space.cpp
-  render/image.cpp render/camera_default.cpp)
-iris_kernel_sources(render/renderer.cpp render/preintegration.cpp render/empty_space.cpp)
+  render/image.cpp render/camera_default.cpp render/range.cpp)
+iris_kernel_sources(render/renderer.cpp render/preintegration.cpp render/empty_space.cpp render/range.cpp)
 target_link_libraries(iris_render PUBLIC iris_exec)
 
 add_library(iris_io STATIC io/raw.cpp io/pfm.cpp io/png.cpp io/synthetic.cpp io/openpmd.cpp)

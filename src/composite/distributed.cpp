@@ -1,6 +1,8 @@
 #include "composite/distributed.h"
 
 #include <cmath>
+#include <exception>
+#include <string>
 
 #include "core/error.h"
 
@@ -19,6 +21,41 @@ LocalImage shape_of(const Image& image) {
 
 }  // namespace
 
+RangeReduction mpi_range_reduction(MPI_Comm comm, Renderer& renderer, const Scene& scene, std::string* problem) {
+    // The lambdas are called within resolve_ranges, while comm, renderer and scene are alive.
+    auto failed = [problem](const std::exception& e) {
+        if (problem && problem->empty()) *problem = e.what();
+        return problem != nullptr;
+    };
+    RangeReduction r;
+    r.min_max = [=, &renderer, &scene](int source) {
+        std::pair<float, float> range{INFINITY, -INFINITY};
+        std::exception_ptr error;
+        try {
+            range = renderer.local_range(scene, source);
+        } catch (const std::exception& e) {
+            if (!failed(e)) error = std::current_exception();
+        }
+        MPI_Allreduce(MPI_IN_PLACE, &range.first, 1, MPI_FLOAT, MPI_MIN, comm);
+        MPI_Allreduce(MPI_IN_PLACE, &range.second, 1, MPI_FLOAT, MPI_MAX, comm);
+        if (error) std::rethrow_exception(error);
+        return range;
+    };
+    r.histogram = [=, &renderer, &scene](int source, uint32_t prefix, int shift) {
+        std::vector<unsigned long long> counts(size_t(kKeyBins) + 2, 0);
+        std::exception_ptr error;
+        try {
+            counts = renderer.local_key_histogram(scene, source, prefix, shift);
+        } catch (const std::exception& e) {
+            if (!failed(e)) error = std::current_exception();
+        }
+        MPI_Allreduce(MPI_IN_PLACE, counts.data(), int(counts.size()), MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
+        if (error) std::rethrow_exception(error);
+        return counts;
+    };
+    return r;
+}
+
 LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Decomposition decomposition,
                               const Scene& scene, RenderOptions options, const CompositeOptions& composite_options,
                               FrameStats* stats, ResidentCompositor* resident, std::vector<uint8_t>* rgb8) {
@@ -27,14 +64,7 @@ LocalImage render_distributed(MPI_Comm comm, Renderer& renderer, Grid grid, Deco
     if (size != decomposition.count())
         throw Error("decomposition: " + std::to_string(decomposition.count()) + " bricks for " + std::to_string(size) +
                     " ranks");
-    for (size_t s = 0; s < scene.sources.size(); ++s) {
-        if (!scene.sources[s].range_auto || options.global_range[s]) continue;
-        auto local = renderer.local_range(scene, int(s));
-        float low = local.first, high = local.second;
-        MPI_Allreduce(MPI_IN_PLACE, &low, 1, MPI_FLOAT, MPI_MIN, comm);
-        MPI_Allreduce(MPI_IN_PLACE, &high, 1, MPI_FLOAT, MPI_MAX, comm);
-        options.global_range[s] = std::make_pair(low, high);
-    }
+    resolve_ranges(scene, options, mpi_range_reduction(comm, renderer, scene));
     CompositeStats composite_stats;
     LocalImage result;
     if (resident) {

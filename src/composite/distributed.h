@@ -1,5 +1,6 @@
-// One frame of a decomposed volume over MPI: every rank renders its own brick, "range": "auto"
-// becomes the range over all ranks, and the images are composited in visibility order.
+// One frame of a decomposed volume over MPI: every rank renders its own brick, a range that is not
+// fixed becomes the range over all ranks (render/range.h), and the images are composited in
+// visibility order.
 #pragma once
 
 #include <mpi.h>
@@ -7,6 +8,7 @@
 #include "composite/compositor.h"
 #include "composite/decomposition.h"
 #include "composite/resident.h"
+#include "render/range.h"
 #include "render/renderer.h"
 
 namespace iris {
@@ -16,6 +18,12 @@ struct FrameStats {
     double render_max_ms = 0;   // the slowest rank's ray casting
     CompositeStats composite;
 };
+
+// The reductions of render/range.h over the ranks of `comm`, each a collective that every rank calls
+// in the same order (resolve_ranges does, from the same scene). A rank whose own part throws takes
+// part with nothing (an empty range, no cells) and keeps the first message in `problem`, so that
+// no rank is left waiting; without `problem` the exception propagates after the collective.
+RangeReduction mpi_range_reduction(MPI_Comm comm, Renderer& renderer, const Scene& scene, std::string* problem = nullptr);
 
 // Collective over `comm`, whose size must equal the decomposition's brick count; rank r renders
 // brick r (its renderer's domain). Returns the composite on the display rank (or all). With a

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <memory>
 
+#include "render/range.h"
+
 namespace iris {
 
 void guarded_region(Grid grid, Brick brick, int guard, Int3& data_lo, Int3& extent) {
@@ -54,16 +56,25 @@ LocalImage render_serial(Backend backend, Grid grid, Decomposition decomposition
         }
         local_timings.load_ms += ms(start);
     }
-    // "range": "auto" is the range over all bricks.
-    for (size_t s = 0; s < scene.sources.size(); ++s) {
-        if (!scene.sources[s].range_auto || options.global_range[s]) continue;
+    // A range that is not fixed is the range over all bricks.
+    RangeReduction over_bricks;
+    over_bricks.min_max = [&](int source) {
         std::pair<float, float> range{INFINITY, -INFINITY};
         for (Part& part : parts) {
-            auto r = part.renderer->local_range(scene, int(s));
+            auto r = part.renderer->local_range(scene, source);
             range = {std::min(range.first, r.first), std::max(range.second, r.second)};
         }
-        options.global_range[s] = range;
-    }
+        return range;
+    };
+    over_bricks.histogram = [&](int source, uint32_t prefix, int shift) {
+        std::vector<unsigned long long> sum(size_t(kKeyBins) + 2, 0);
+        for (Part& part : parts) {
+            std::vector<unsigned long long> counts = part.renderer->local_key_histogram(scene, source, prefix, shift);
+            for (size_t i = 0; i < sum.size(); ++i) sum[i] += counts[i];
+        }
+        return sum;
+    };
+    resolve_ranges(scene, options, over_bricks);
     LocalImage result;
     std::vector<int> order = visibility_order(grid, decomposition, make_camera_frame(scene.camera, scene.width, scene.height));
     for (int rank : order) {

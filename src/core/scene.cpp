@@ -181,13 +181,27 @@ void apply_source_keys(SourceSpec& source, const json& j, const std::string& pat
     if (j.contains("range")) {
         const json& range = j["range"];
         std::string at = child(path, "range");
-        if (range.is_string() && range.get<std::string>() == "auto") {
-            source.range_auto = true;
+        const char* forms = "must be \"auto\", [min, max] or {\"percentile\": [low, high]}";
+        if (range.is_string()) {
+            if (range.get<std::string>() != "auto") fail(at, forms);
+            source.range_mode = RangeMode::automatic;
+        } else if (range.is_object()) {
+            object_with(range, {"percentile"}, at);
+            std::string pat = child(at, "percentile");
+            if (!range.contains("percentile")) fail(pat, "is required in an object range");
+            const json& p = range["percentile"];
+            if (!p.is_array() || p.size() != 2) fail(pat, "must be [low, high] in % (e.g. [0.01, 99.99])");
+            float lo = finite_number(p[0], element(pat, 0)), hi = finite_number(p[1], element(pat, 1));
+            if (!(lo >= 0 && hi <= 100 && lo < hi))
+                fail(pat, "must satisfy 0 <= low < high <= 100 (got [" + shown(lo) + ", " + shown(hi) + "])");
+            source.range_mode = RangeMode::percentile;
+            source.percentile_low = lo;
+            source.percentile_high = hi;
         } else {
-            if (!range.is_array() || range.size() != 2) fail(at, "must be \"auto\" or [min, max]");
+            if (!range.is_array() || range.size() != 2) fail(at, forms);
             float lo = finite_number(range[0], element(at, 0)), hi = finite_number(range[1], element(at, 1));
             if (!(lo < hi)) fail(at, "min must be less than max (got [" + shown(lo) + ", " + shown(hi) + "])");
-            source.range_auto = false;
+            source.range_mode = RangeMode::fixed;
             source.range_min = lo;
             source.range_max = hi;
         }
@@ -294,6 +308,15 @@ json parse_document(const std::string& text) {
 
 json array(Vec3 v) { return json::array({number(v.x), number(v.y), number(v.z)}); }
 
+json range_json(const SourceSpec& s) {
+    switch (s.range_mode) {
+    case RangeMode::automatic: return "auto";
+    case RangeMode::percentile: return {{"percentile", {number(s.percentile_low), number(s.percentile_high)}}};
+    case RangeMode::fixed: break;
+    }
+    return json::array({number(s.range_min), number(s.range_max)});
+}
+
 json transfer_function_json(const TransferFunction& tf) {
     if (!tf.spec_json.empty()) return json::parse(tf.spec_json);
     // Built in code without a document: the baked table itself reads back exactly.
@@ -344,7 +367,7 @@ std::string scene_to_json(const Scene& scene) {
             for (const auto& p : s.gradient_opacity) gradient.push_back({number(p[0]), number(p[1])});
             sources.push_back({{"name", s.name},
                                {"expression", s.expression},
-                               {"range", s.range_auto ? json("auto") : json::array({number(s.range_min), number(s.range_max)})},
+                               {"range", range_json(s)},
                                {"interpolation", kInterpolationNames[int(s.interpolation)]},
                                {"transfer_function", transfer_function_json(s.transfer_function)},
                                {"gradient_opacity", gradient}});
@@ -360,5 +383,14 @@ std::string scene_to_json(const Scene& scene) {
 }
 
 const char* mode_name(Mode mode) { return kModeNames[int(mode)]; }
+
+const char* range_mode_name(RangeMode mode) {
+    switch (mode) {
+    case RangeMode::automatic: return "auto";
+    case RangeMode::percentile: return "percentile";
+    case RangeMode::fixed: return "fixed";
+    }
+    return "auto";
+}
 
 }  // namespace iris

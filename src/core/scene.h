@@ -17,6 +17,12 @@ enum class Interpolation { trilinear, nearest };
 // cells), from a derived scalar copy of the brick, or from that copy in a hardware 3D texture.
 // "auto" takes the texture on a GPU and the derived copy on a CPU when memory allows.
 enum class Sampling { automatic, direct, derived, texture };
+// How a source's [min, max] (mapped to 0 and 1) is chosen, anew for every step's data:
+// "auto": the global minimum and maximum; {"percentile": [lo, hi]}: the values below which lo % and
+// hi % of all cells lie (a few hot cells do not wash the rest out; where the two coincide, the
+// minimum and maximum); [min, max]: fixed, in the data's own units. The default is the robust one.
+enum class RangeMode { automatic, percentile, fixed };
+constexpr float kDefaultPercentileLow = 0.01f, kDefaultPercentileHigh = 99.99f;
 
 struct CameraSpec {
     Vec3 position{0, 0, 1};
@@ -30,8 +36,9 @@ struct CameraSpec {
 struct SourceSpec {
     std::string name;             // a field of the data (a --volume NAME, a simulation field)
     std::string expression;       // functor chain applied to the field, e.g. "length | mul(2)"; "" = as is
-    bool range_auto = true;       // "range": "auto" or [min, max]
-    float range_min = 0, range_max = 1;
+    RangeMode range_mode = RangeMode::percentile;
+    float range_min = 0, range_max = 1;  // fixed
+    float percentile_low = kDefaultPercentileLow, percentile_high = kDefaultPercentileHigh;  // in %
     Interpolation interpolation = Interpolation::trilinear;
     TransferFunction transfer_function = default_transfer_function();
     // Optional 2D transfer function: opacity factor over gradient magnitude, as points [g, factor]
@@ -79,5 +86,6 @@ void apply_scene_update(Scene& scene, const std::string& json_text);
 std::string scene_to_json(const Scene& scene);
 
 const char* mode_name(Mode mode);
+const char* range_mode_name(RangeMode mode);  // "auto", "percentile", "fixed"
 
 }  // namespace iris

@@ -102,8 +102,10 @@ Applied apply_message(ViewState& state, const net::Message& m, const std::vector
                     return result;
                 }
                 // A new field keeps the transfer function of the slot (the thesis's behaviour); its
-                // range is found again from the data.
-                json fields{{"name", name}, {"range", "auto"}, {"expression", ""}};
+                // range is found again from the data, in the default way (percentiles).
+                json fields{{"name", name},
+                            {"range", {{"percentile", {kDefaultPercentileLow, kDefaultPercentileHigh}}}},
+                            {"expression", ""}};
                 if (index < int(state.scene.sources.size()))
                     fields["transfer_function"] = json::parse(scene_to_json(state.scene))["sources"][index]["transfer_function"];
                 if (index == 1 && state.scene.sources.empty()) {

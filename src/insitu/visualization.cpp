@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "composite/compositor.h"
+#include "composite/distributed.h"
 #include "composite/decomposition.h"
 #include "composite/resident.h"
 #include "core/error.h"
@@ -334,24 +335,13 @@ private:
         MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm_);
         std::vector<net::SourceRange> ranges;
         if (!failed) {
-            for (size_t s = 0; s < scene.sources.size(); ++s) {
-                const SourceSpec& spec = scene.sources[s];
-                if (!spec.range_auto) {
-                    ranges.push_back(source_range(spec, spec.range_min, spec.range_max));
-                    continue;
-                }
-                std::pair<float, float> r{0, 0};
-                try {
-                    r = renderer_->local_range(scene, int(s));
-                } catch (const std::exception& e) {
-                    problem = e.what();
-                    r = {INFINITY, -INFINITY};
-                }
-                MPI_Allreduce(MPI_IN_PLACE, &r.first, 1, MPI_FLOAT, MPI_MIN, comm_);
-                MPI_Allreduce(MPI_IN_PLACE, &r.second, 1, MPI_FLOAT, MPI_MAX, comm_);
-                options.global_range[s] = r;
-                if (std::isfinite(r.first) && std::isfinite(r.second)) ranges.push_back(source_range(spec, r.first, r.second));
-            }
+            // Every rank resolves the ranges with the same collectives; a rank whose part fails takes
+            // part with nothing and skips the frame below with the others.
+            std::vector<ResolvedRange> resolved =
+                resolve_ranges(scene, options, mpi_range_reduction(comm_, *renderer_, scene, &problem));
+            for (size_t s = 0; s < resolved.size(); ++s)
+                if (std::isfinite(resolved[s].min) && std::isfinite(resolved[s].max))
+                    ranges.push_back(source_range(scene.sources[s], resolved[s]));
         }
         ResidentImage mine;
         if (!failed) {
@@ -469,15 +459,17 @@ private:
     }
 
     // The range a source was normalised with, in SI where its expression keeps the unit.
-    net::SourceRange source_range(const SourceSpec& spec, double lo, double hi) const {
+    net::SourceRange source_range(const SourceSpec& spec, const ResolvedRange& resolved) const {
         net::SourceRange r;
         r.source = spec.name;
-        r.min = lo;
-        r.max = hi;
+        r.min = resolved.min;
+        r.max = resolved.max;
+        r.mode = resolved.mode;
         auto unit = units_.find(spec.name);
         if (unit != units_.end() && !unit->second.second.empty() && keeps_unit(spec.expression)) {
-            r.min = lo * unit->second.first;
-            r.max = hi * unit->second.first;
+            r.unit_si = unit->second.first;
+            r.min = resolved.min * r.unit_si;
+            r.max = resolved.max * r.unit_si;
             r.unit = unit->second.second;
         }
         return r;

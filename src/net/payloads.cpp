@@ -212,7 +212,13 @@ json to_json(const StreamSettings& s) { return {{"format", s.format}, {"quality"
 
 json ranges_to_json(const std::vector<SourceRange>& ranges) {
     json a = json::array();
-    for (const SourceRange& r : ranges) a.push_back({{"source", r.source}, {"min", r.min}, {"max", r.max}, {"unit", r.unit}});
+    for (const SourceRange& r : ranges)
+        a.push_back({{"source", r.source},
+                     {"min", r.min},
+                     {"max", r.max},
+                     {"unit", r.unit},
+                     {"mode", range_mode_name(r.mode)},
+                     {"unit_si", r.unit_si}});
     return a;
 }
 
@@ -417,7 +423,7 @@ ImageHeader image_header_from_json(const json& j) {
         const std::string rw = what + " ranges";
         if (!a.is_array() || a.size() > 2) throw ProtocolError(rw + ": must be an array of at most 2 sources");
         for (const json& r : a) {
-            only_keys(r, {"source", "min", "max", "unit"}, rw);
+            only_keys(r, {"source", "min", "max", "unit", "mode", "unit_si"}, rw);
             SourceRange range;
             if (!r.contains("source") || !r["source"].is_string() || r["source"].get<std::string>().empty() ||
                 r["source"].get<std::string>().size() > kMaxNameBytes)
@@ -431,6 +437,21 @@ ImageHeader image_header_from_json(const json& j) {
                 if (!r["unit"].is_string() || r["unit"].get<std::string>().size() > kMaxUnitBytes)
                     throw ProtocolError(rw + ": \"unit\" must be a string of at most " + std::to_string(kMaxUnitBytes) + " bytes");
                 range.unit = r["unit"].get<std::string>();
+            }
+            if (r.contains("mode")) {
+                const json& m = r["mode"];
+                const std::string name = m.is_string() ? m.get<std::string>() : "";
+                bool known = false;
+                for (RangeMode mode : {RangeMode::automatic, RangeMode::percentile, RangeMode::fixed})
+                    if (name == range_mode_name(mode)) {
+                        range.mode = mode;
+                        known = true;
+                    }
+                if (!known) throw ProtocolError(rw + ": \"mode\" must be \"auto\", \"percentile\" or \"fixed\"");
+            }
+            if (r.contains("unit_si")) {
+                range.unit_si = finite_key(r, "unit_si", rw);
+                if (!(range.unit_si > 0)) throw ProtocolError(rw + ": \"unit_si\" must be positive");
             }
             h.ranges.push_back(std::move(range));
         }

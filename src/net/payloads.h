@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/scene.h"
 #include "core/vec.h"
 #include "net/message.h"
 
@@ -56,6 +57,8 @@ struct SourceRange {
     std::string source;
     double min = 0, max = 0;
     std::string unit;
+    RangeMode mode = RangeMode::automatic;  // how the range was chosen ("mode")
+    double unit_si = 1;                     // min and max are the data's values times this ("unit_si")
 };
 constexpr size_t kMaxUnitBytes = 16;
 

@@ -8,6 +8,7 @@
 #include "exec/parallel_for.h"
 #include "render/empty_space.h"
 #include "render/preintegration.h"
+#include "render/range.h"
 #include "render/raycast.h"
 #include "render/sampler.h"
 
@@ -353,6 +354,21 @@ std::pair<float, float> Renderer::local_range(const Scene& scene, int source) {
     return prepare(scene, source).range;
 }
 
+std::vector<unsigned long long> Renderer::key_histogram(const Prepared& prepared, uint32_t prefix, int shift) {
+    if (shift < 0 || shift > 24 || shift % 8) throw Error("key histogram: shift must be 0, 8, 16 or 24");
+    if (prefix >> (24 - shift)) throw Error("key histogram: the prefix has more bits than the shift leaves");
+    const size_t entries = size_t(kKeyBins) + 2;
+    if (histogram_.size() < entries || histogram_.backend() != backend_) histogram_ = Buffer<unsigned long long>(backend_, entries);
+    key_histogram_cells(backend_, prepared.field, prepared.expression, brick_, prefix, shift, histogram_.data());
+    std::vector<unsigned long long> counts(entries);
+    histogram_.download(counts.data(), entries);
+    return counts;
+}
+
+std::vector<unsigned long long> Renderer::local_key_histogram(const Scene& scene, int source, uint32_t prefix, int shift) {
+    return key_histogram(prepare(scene, source), prefix, shift);
+}
+
 std::string Renderer::sampling_used(const Scene& scene, int source) {
     return sampling_name(prepare(scene, source).sampling);
 }
@@ -428,7 +444,22 @@ ResidentImage Renderer::render_resident(const Scene& scene, const RenderOptions&
         SourceParams& sp = p.source[s];
         sp.weight = p.source_count == 1 ? 1.0f : (s == 0 ? scene.weight_a : 1.0f - scene.weight_a);
         std::pair<float, float> range{spec.range_min, spec.range_max};
-        if (spec.range_auto) range = options.global_range[s] ? *options.global_range[s] : prepared[s]->range;
+        if (spec.range_mode != RangeMode::fixed) {
+            if (options.global_range[s]) {
+                range = *options.global_range[s];
+            } else {
+                // A brick rendered on its own: its own minimum and maximum, or its own percentiles.
+                range = prepared[s]->range;
+                if (spec.range_mode == RangeMode::percentile) {
+                    const Prepared& own = *prepared[s];
+                    RangeReduction local;
+                    local.min_max = [&](int) { return own.range; };
+                    local.histogram = [&](int, uint32_t prefix, int shift) { return key_histogram(own, prefix, shift); };
+                    ResolvedRange r = percentile_range(own.range, spec.percentile_low, spec.percentile_high, s, local);
+                    range = {r.min, r.max};
+                }
+            }
+        }
         sp.range_min = range.first;
         sp.range_scale = range.second > range.first ? 1.0f / (range.second - range.first) : 0.0f;
         sp.transfer = table[s]->transfer.data();

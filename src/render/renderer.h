@@ -28,8 +28,8 @@ struct RenderOptions {
     // GPU tuning: 6 caps the ray caster's registers so that six blocks of 128 threads fit on an SM
     // (28 % faster than the compiler's choice on an H100, docs/PERFORMANCE.md); 0 leaves them alone.
     int blocks_per_sm = 6;
-    // "range": "auto" resolves to these when given (the global range over all ranks), else to the
-    // brick's own range.
+    // A source's range that is not fixed resolves to these when given (the global range over all
+    // ranks, render/range.h), else to the brick's own (its minimum and maximum, or its percentiles).
     std::array<std::optional<std::pair<float, float>>, kMaxSources> global_range;
 };
 
@@ -70,6 +70,9 @@ public:
     ResidentImage render_resident(const Scene& scene, const RenderOptions& options = {});
     // The brick's own min / max of a scene source (derived scalar over interior cells).
     std::pair<float, float> local_range(const Scene& scene, int source);
+    // The brick's key histogram of a scene source (render/range.h): its interior cells by the 8 bits
+    // of their value's ordered key at `shift`, among those whose higher bits are `prefix`.
+    std::vector<unsigned long long> local_key_histogram(const Scene& scene, int source, uint32_t prefix, int shift);
     // Which sampling a source would use ("direct", "derived", "texture") for this scene.
     std::string sampling_used(const Scene& scene, int source);
     const RenderTimings& timings() const { return timings_; }
@@ -79,6 +82,7 @@ private:
     struct Tables;
     Prepared& prepare(const Scene& scene, int source);
     Tables& tables(const SourceSpec& source, float segment_length, int table_size);
+    std::vector<unsigned long long> key_histogram(const Prepared& prepared, uint32_t prefix, int shift);
     friend class TableCache;
 
     Backend backend_;
@@ -93,6 +97,7 @@ private:
     Buffer<float> out_depth_, out_maximum_;
     Buffer<uint8_t> block_flags_;
     Buffer<float> block_columns_;  // the block ranges' first pass, shared by the sources
+    Buffer<unsigned long long> histogram_;  // local_key_histogram's counts
     Buffer<RenderParams> params_;  // preparation since the last render, reported with the next
 };
 

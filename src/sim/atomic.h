@@ -1,40 +1,17 @@
-// Atomic updates usable from kernels on both backends: many particles deposit into the same
-// cell, so every deposit is an atomic add (atomicAdd on the GPU, an OpenMP atomic on the CPU).
+// Where the particles' deposits accumulate on both backends (the atomics themselves are
+// exec/atomic.h's).
 #pragma once
 
 #include <cstdint>
 
 #include "core/platform.h"
+#include "exec/atomic.h"
 
 #if !defined(__CUDA_ARCH__)
 #include <omp.h>
 #endif
 
 namespace iris::sim {
-
-IRIS_CPU_GPU IRIS_INLINE void atomic_add(float* target, float value) {
-#if IRIS_DEVICE_PASS
-    atomicAdd(target, value);
-#else
-#pragma omp atomic
-    *target += value;
-#endif
-}
-
-// Returns the value before the increment (a slot index for lock-free appends).
-IRIS_CPU_GPU IRIS_INLINE int atomic_increment(int* counter) {
-#if IRIS_DEVICE_PASS
-    return atomicAdd(counter, 1);
-#else
-    int old;
-#pragma omp atomic capture
-    {
-        old = *counter;
-        *counter += 1;
-    }
-    return old;
-#endif
-}
 
 // Where a deposit kernel accumulates: on the GPU every add is an atomicAdd into the one array;
 // on the CPU each OpenMP thread adds plainly into its own copy (`copy_stride` floats apart; thread

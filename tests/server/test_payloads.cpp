@@ -173,6 +173,51 @@ TEST(Payloads, ImagesCheckHeaderAgainstTheFile) {
     EXPECT_THROW(decode_image(raw(MessageId::Image, {1, 0})), ProtocolError);
 }
 
+TEST(Payloads, ImageRangesSayHowTheyWereChosen) {
+    std::vector<uint8_t> rgb = gradient(16, 8);
+    std::vector<uint8_t> bytes = encode_png(rgb.data(), 16, 8);
+    ImageHeader header;
+    header.width = 16;
+    header.height = 8;
+    header.format = "png";
+    SourceRange e;
+    e.source = "E_magnitude";
+    e.min = 0;
+    e.max = 7.3e9;
+    e.unit = "V/m";
+    e.mode = iris::RangeMode::percentile;
+    e.unit_si = 3.2e12;
+    SourceRange rho;
+    rho.source = "rho";
+    rho.mode = iris::RangeMode::fixed;
+    header.ranges = {e, rho};
+    const Message message = make_image(header, bytes);
+    ImageView view = decode_image(message);  // its bytes are a view into the message
+    ASSERT_EQ(view.header.ranges.size(), 2u);
+    EXPECT_EQ(view.header.ranges[0].mode, iris::RangeMode::percentile);
+    EXPECT_EQ(view.header.ranges[0].unit_si, 3.2e12);
+    EXPECT_EQ(view.header.ranges[1].mode, iris::RangeMode::fixed);
+    EXPECT_EQ(view.header.ranges[1].unit_si, 1.0);
+    EXPECT_EQ(view.header_json["ranges"][0]["mode"], "percentile");
+    // Older frames without the two keys: "auto", 1.
+    json old = view.header_json;
+    old["ranges"][0].erase("mode");
+    old["ranges"][0].erase("unit_si");
+    ImageView older = decode_image(make_image(old, view.bytes));
+    EXPECT_EQ(older.header.ranges[0].mode, iris::RangeMode::automatic);
+    EXPECT_EQ(older.header.ranges[0].unit_si, 1.0);
+    for (json bad : {json("median"), json(3)}) {
+        json j = view.header_json;
+        j["ranges"][0]["mode"] = bad;
+        EXPECT_THROW(decode_image(make_image(j, view.bytes)), ProtocolError) << bad.dump();
+    }
+    for (json bad : {json(0), json(-1.0), json("1")}) {
+        json j = view.header_json;
+        j["ranges"][0]["unit_si"] = bad;
+        EXPECT_THROW(decode_image(make_image(j, view.bytes)), ProtocolError) << bad.dump();
+    }
+}
+
 TEST(Payloads, ValidateChecksDirectionAndEmptiness) {
     EXPECT_NO_THROW(validate(make_empty(MessageId::SimPause), Sender::server));
     EXPECT_THROW(validate(make_empty(MessageId::SimPause), Sender::simulation), ProtocolError);

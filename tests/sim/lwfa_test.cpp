@@ -411,49 +411,52 @@ TEST(LaserWakefield, NonlinearBubbleHasTheRadiusOfLuEtAl) {
         if (peak_y > until_y) break;
     }
     ASSERT_GT(peak_y, until_y) << "the pulse did not get far enough";
-    // The cavity on the axis: from the pulse's centroid backwards, where the electron density stays
-    // below n0/10; its middle is the bubble's centre.
+    // The cavity, slice by slice (constant y) behind the pulse: the azimuthal mean of the electron
+    // density against the distance r from the axis. Where the electrons are blown out it falls below
+    // n0/10 (past the trapped bunch on the axis, which fills the middle of the cavity) and climbs
+    // back over n0/2 at the sheath: that r is the slice's blow-out radius. The bubble's radius is the
+    // largest over the slices of the first bucket (1.5 λp behind the pulse), its length that of the
+    // slices blown out to over half of it.
     std::vector<float> rho = owned_field(sim, "electrons_charge_density");
     auto density = [&](int i, int j, int k) { return -double(rho[size_t(i + int64_t(l.cells.x) * (j + int64_t(l.cells.y) * k))]) / n0; };
-    const int ci = l.cells.x / 2, ck = l.cells.z / 2;
-    auto on_axis = [&](int j) {
-        double s = 0;
-        for (int k = ck - 1; k <= ck; ++k)
-            for (int i = ci - 1; i <= ci; ++i) s += density(i, j, k);
-        return s / 4;
+    const int ci = l.cells.x / 2, ck = l.cells.z / 2, reach = l.cells.x / 2;
+    auto blow_out_radius = [&](int j) {
+        std::vector<double> sum(size_t(reach), 0.0);
+        std::vector<int> count(size_t(reach), 0);
+        for (int k = 0; k < l.cells.z; ++k)
+            for (int i = 0; i < l.cells.x; ++i) {
+                const int r = int(std::hypot(i + 0.5 - ci, k + 0.5 - ck));
+                if (r >= reach) continue;
+                sum[size_t(r)] += density(i, j, k);
+                ++count[size_t(r)];
+            }
+        int r = 0;
+        while (r < reach / 2 && !(count[size_t(r)] && sum[size_t(r)] / count[size_t(r)] < 0.1)) ++r;
+        if (r >= reach / 2) return 0.0;  // no cavity in this slice
+        for (; r < reach; ++r)
+            if (count[size_t(r)] && sum[size_t(r)] / count[size_t(r)] >= 0.5) return (r + 0.5) * c.cell[0];
+        return 0.0;
     };
     const int pulse_j = int(centroid(laser_on_axis(sim), lo, hi));
-    int front = -1, back = -1;
-    for (int j = pulse_j; j > lo; --j) {
-        if (front < 0 && on_axis(j) < 0.1) front = j;
-        if (front >= 0 && on_axis(j) >= 0.1) {
-            back = j + 1;
-            break;
-        }
+    std::vector<double> radii(size_t(l.cells.y), 0.0);
+    int widest = -1;
+    const int first_bucket = std::max(lo + 1, pulse_j - int(1.5 * 2 * kPi / kp / c.cell[1]));
+    for (int j = first_bucket; j <= pulse_j; ++j) {
+        radii[size_t(j)] = blow_out_radius(j);
+        if (widest < 0 || radii[size_t(j)] > radii[size_t(widest)]) widest = j;
     }
-    ASSERT_GT(front, 0) << "no cavity behind the pulse";
-    ASSERT_GT(back, 0) << "the cavity reaches the window's back";
-    const int centre = (front + back) / 2;
-    // Its radius at the centre: where the azimuthal mean of the density climbs back over n0/2.
-    std::vector<double> sum(size_t(l.cells.x), 0.0);
-    std::vector<int> count(size_t(l.cells.x), 0);
-    for (int k = 0; k < l.cells.z; ++k)
-        for (int i = 0; i < l.cells.x; ++i) {
-            const int r = int(std::hypot(i + 0.5 - ci, k + 0.5 - ck));
-            if (r >= l.cells.x / 2) continue;
-            sum[size_t(r)] += density(i, centre, k);
-            ++count[size_t(r)];
-        }
-    double radius = -1;
-    for (int r = 1; r < l.cells.x / 2; ++r)
-        if (count[size_t(r)] && sum[size_t(r)] / count[size_t(r)] >= 0.5) {
-            radius = (r + 0.5) * c.cell[0];
-            break;
-        }
-    const double length = (front - back) * c.cell[1];
-    std::printf("bubble (a0 %.1f, n %.3g m^-3, kp w0 %.2f): radius %.2f um at the centre (Lu et al. 2 sqrt(a0)/kp = %.2f um), "
-                "cavity length on the axis %.2f um (lambda_p %.2f um); largest u_y %.2f (gamma_phi of the wake %.2f)\n",
-                c.laser.a0, c.density, kp * c.laser.waist, radius * 1e6, radius_theory * 1e6, length * 1e6, 2 * kPi / kp * 1e6,
+    ASSERT_GT(widest, 0);
+    const double radius = radii[size_t(widest)];
+    ASSERT_GT(radius, 0) << "no cavity behind the pulse";
+    int front = widest, back = widest;
+    while (front < pulse_j && radii[size_t(front + 1)] >= radius / 2) ++front;
+    while (back > first_bucket && radii[size_t(back - 1)] >= radius / 2) --back;
+    ASSERT_GT(back, lo + 1) << "the cavity reaches the window's back";
+    const double length = (front - back + 1) * c.cell[1];
+    std::printf("bubble (a0 %.1f, n %.3g m^-3, kp w0 %.2f): largest blow-out radius %.2f um (Lu et al. 2 sqrt(a0)/kp = %.2f um), "
+                "%.2f um behind the pulse's centroid, cavity length %.2f um (lambda_p %.2f um); largest u_y %.2f (gamma_phi of the wake %.2f)\n",
+                c.laser.a0, c.density, kp * c.laser.waist, radius * 1e6, radius_theory * 1e6, (pulse_j - widest) * c.cell[1] * 1e6,
+                length * 1e6, 2 * kPi / kp * 1e6,
                 u_max, gamma_phase);
     EXPECT_NEAR(radius / radius_theory, 1.0, 0.25);
     // Electrons faster than the wake (u_y above γφ) are trapped and ride it: docs/SIMULATION.md

@@ -50,7 +50,9 @@ void expect_equal(const Scene& a, const Scene& b) {
         const SourceSpec &s = a.sources[i], &t = b.sources[i];
         EXPECT_EQ(s.name, t.name);
         EXPECT_EQ(s.expression, t.expression);
-        EXPECT_EQ(s.range_auto, t.range_auto);
+        EXPECT_EQ(s.range_mode, t.range_mode);
+        EXPECT_EQ(s.percentile_low, t.percentile_low);
+        EXPECT_EQ(s.percentile_high, t.percentile_high);
         EXPECT_EQ(s.range_min, t.range_min);
         EXPECT_EQ(s.range_max, t.range_max);
         EXPECT_EQ(s.interpolation, t.interpolation);
@@ -140,9 +142,9 @@ TEST(Scene, ReadsTheSpecExample) {
     EXPECT_EQ(scene.camera.position.z, 3.0f);
     ASSERT_EQ(scene.sources.size(), 2u);
     EXPECT_EQ(scene.sources[0].name, "E_magnitude");
-    EXPECT_TRUE(scene.sources[0].range_auto);
+    EXPECT_EQ(scene.sources[0].range_mode, RangeMode::automatic);
     EXPECT_EQ(scene.sources[1].name, "J_magnitude");
-    EXPECT_FALSE(scene.sources[1].range_auto);
+    EXPECT_EQ(scene.sources[1].range_mode, RangeMode::fixed);
     EXPECT_EQ(scene.sources[1].range_max, 1e12f);
     EXPECT_EQ(scene.sources[1].transfer_function.table.back().w, 1.0f);
     EXPECT_EQ(scene.sources[1].interpolation, Interpolation::trilinear);
@@ -237,7 +239,7 @@ TEST(Scene, SourceUpdatesKeyByKey) {
     // No name, or the same name: the source at that index changes only the keys given.
     apply_scene_update(scene, R"({"sources": [{"range": "auto"}]})");
     ASSERT_EQ(scene.sources.size(), 2u);
-    EXPECT_TRUE(scene.sources[0].range_auto);
+    EXPECT_EQ(scene.sources[0].range_mode, RangeMode::automatic);
     EXPECT_EQ(scene.sources[0].expression, e.expression);
     EXPECT_EQ(scene.sources[0].interpolation, Interpolation::nearest);
     EXPECT_EQ(scene.sources[0].gradient_opacity, e.gradient_opacity);
@@ -254,11 +256,59 @@ TEST(Scene, SourceUpdatesKeyByKey) {
     apply_scene_update(scene, R"({"sources": [{"name": "B"}]})");
     EXPECT_EQ(scene.sources[0].name, "B");
     EXPECT_EQ(scene.sources[0].expression, "");
-    EXPECT_TRUE(scene.sources[0].range_auto);
+    EXPECT_EQ(scene.sources[0].range_mode, RangeMode::percentile);  // the default: robust
+    EXPECT_EQ(scene.sources[0].percentile_low, kDefaultPercentileLow);
+    EXPECT_EQ(scene.sources[0].percentile_high, kDefaultPercentileHigh);
     EXPECT_EQ(scene.sources[0].interpolation, Interpolation::trilinear);
     EXPECT_TRUE(scene.sources[0].gradient_opacity.empty());
     EXPECT_EQ(scene.sources[0].transfer_function.spec_json, default_transfer_function().spec_json);
     EXPECT_EQ(scene.sources[1].name, "J");
+}
+
+TEST(Scene, RangeTakesItsThreeForms) {
+    Scene scene = parse_scene(R"({"sources": [{"name": "E", "range": {"percentile": [1, 99]}}]})");
+    EXPECT_EQ(scene.sources[0].range_mode, RangeMode::percentile);
+    EXPECT_EQ(scene.sources[0].percentile_low, 1.0f);
+    EXPECT_EQ(scene.sources[0].percentile_high, 99.0f);
+    // Each form reads back from the echo.
+    for (const char* form : {R"("auto")", R"([-2, 3.5])", R"({"percentile": [0, 100]})", R"({"percentile": [0.5, 99.5]})"}) {
+        apply_scene_update(scene, std::string(R"({"sources": [{"range": )") + form + "}]}");
+        Scene back = parse_scene(scene_to_json(scene));
+        const SourceSpec &a = back.sources[0], &b = scene.sources[0];
+        EXPECT_EQ(a.range_mode, b.range_mode) << form;
+        if (b.range_mode == RangeMode::percentile) {
+            EXPECT_EQ(a.percentile_low, b.percentile_low) << form;
+            EXPECT_EQ(a.percentile_high, b.percentile_high) << form;
+        }
+        if (b.range_mode == RangeMode::fixed) {
+            EXPECT_EQ(a.range_min, b.range_min) << form;
+        }
+    }
+    EXPECT_EQ(scene.sources[0].range_min, -2.0f);  // a percentile keeps the last fixed range in memory
+}
+
+TEST(Scene, RangeRefusesWhatItCannotMean) {
+    Scene scene = parse_scene(R"({"sources": [{"name": "E"}]})");
+    const std::pair<const char*, const char*> bad[] = {
+        {R"("max")", "sources[0].range: must be \"auto\""},
+        {R"({"percentile": [5, 5]})", "0 <= low < high <= 100"},
+        {R"({"percentile": [-1, 50]})", "0 <= low < high <= 100"},
+        {R"({"percentile": [1, 101]})", "0 <= low < high <= 100"},
+        {R"({"percentile": [1]})", "sources[0].range.percentile: must be [low, high]"},
+        {R"({"percentile": [1, "x"]})", "sources[0].range.percentile[1]"},
+        {R"({"percentiles": [1, 99]})", "unknown key 'sources[0].range.percentiles'"},
+        {R"({})", "sources[0].range.percentile: is required"},
+        {R"([3, 1])", "min must be less than max"},
+    };
+    for (const auto& [form, message] : bad) {
+        try {
+            apply_scene_update(scene, std::string(R"({"sources": [{"range": )") + form + "}]}");
+            ADD_FAILURE() << form << " was accepted";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << form << ": " << e.what();
+        }
+        EXPECT_EQ(scene.sources[0].range_mode, RangeMode::percentile) << form;  // nothing applied
+    }
 }
 
 TEST(Scene, SourceAddedAtTheNextIndex) {
@@ -341,7 +391,7 @@ TEST(Scene, BadInputNamesItsKey) {
         {R"({"sources": [{"name": 3}]})", "sources[0].name: must be a string"},
         {R"({"sources": [{"name": "a", "expression": 2}]})", "sources[0].expression: must be a string"},
         {R"({"sources": [{"name": "a", "range": [1, 1]}]})", "sources[0].range: min must be less than max"},
-        {R"({"sources": [{"name": "a", "range": "fixed"}]})", "sources[0].range: must be \"auto\" or [min, max]"},
+        {R"({"sources": [{"name": "a", "range": "fixed"}]})", "sources[0].range: must be \"auto\", [min, max] or {\"percentile\""},
         {R"({"sources": [{"name": "a", "range": [0, null]}]})", "sources[0].range[1]: must be a finite number"},
         {R"({"sources": [{"name": "a", "interpolation": "cubic"}]})", "sources[0].interpolation: must be one of"},
         {R"({"sources": [{"name": "a", "gradient_opacity": [[1, 0.5], [0.5, 1]]}]})",

@@ -11,14 +11,19 @@
 // Steps: the gallery lists the simulation; connect; a frame shows (image not empty, step shown); a
 // second, view-only client joins; pause (the step stops, both clients show it); orbit with the mouse
 // (a different frame, the relayed camera moved); change the colour scale (a different frame, the
-// second client's editor shows it too); the step stayed put; resume (the step advances); save
-// the image (a PNG the simulation sends on request); fold the panels (F11).
+// second client's editor shows it too); camera presets, the scene as a document and a link, the
+// background; the colour legends (one per source in the picture, their bars drawn in the
+// transfer functions' colours and seen in a screenshot, their ticks within the frame's range) and the
+// range control (auto, Lock, a narrow fixed range that changes the picture, invalid input not sent);
+// the step stayed put; resume (the step advances); save the image (a PNG the simulation sends on
+// request); fold the panels (F11).
 // Screenshots of every step go to the artifacts folder. Exit 0 pass, 1 fail, 77 skipped (no browser).
 
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
 import { createRequire } from "node:module";
+import { inflateSync } from "node:zlib";
 
 const here = dirname(fileURLToPath(import.meta.url));
 
@@ -141,11 +146,135 @@ const shownStep = async (page) => {
   return /^\d+$/.test(text) ? Number(text) : null;
 };
 
+/** Mean of each pixel's largest channel, 0–255: a narrower range lights more of the volume. */
+function brightness(img) {
+  let sum = 0;
+  for (let i = 0; i < img.data.length; i += 4) sum += Math.max(img.data[i], img.data[i + 1], img.data[i + 2]);
+  return sum / (img.w * img.h);
+}
+
 let shot = 0;
+/** Saves a numbered screenshot of the page and returns its PNG bytes. */
 async function screenshot(page, name) {
   const file = join(opt.artifacts, `${String(++shot).padStart(2, "0")}-${name}.png`);
-  await page.screenshot({ path: file });
+  const png = await page.screenshot({ path: file });
   say(`screenshot ${file}`);
+  return png;
+}
+
+/** The pixels of a PNG as Chromium's screenshots write it (8-bit RGB or RGBA, not interlaced): rgb(x, y). */
+function decodePng(png) {
+  let pos = 8, w = 0, h = 0, channels = 0;
+  const idat = [];
+  while (pos + 8 <= png.length) {
+    const length = png.readUInt32BE(pos), kind = png.toString("latin1", pos + 4, pos + 8);
+    const data = png.subarray(pos + 8, pos + 8 + length);
+    if (kind === "IHDR") {
+      [w, h] = [data.readUInt32BE(0), data.readUInt32BE(4)];
+      channels = { 2: 3, 6: 4 }[data[9]] ?? 0;
+      if (data[8] !== 8 || !channels || data[12] !== 0) throw new Failure(`a screenshot PNG this test cannot read (depth ${data[8]}, type ${data[9]})`);
+    } else if (kind === "IDAT") idat.push(data);
+    else if (kind === "IEND") break;
+    pos += 12 + length;
+  }
+  const raw = inflateSync(Buffer.concat(idat)), stride = w * channels, out = Buffer.alloc(h * stride);
+  for (let y = 0; y < h; ++y) {
+    const filter = raw[y * (stride + 1)], line = y * (stride + 1) + 1;
+    for (let i = 0; i < stride; ++i) {
+      const a = i >= channels ? out[y * stride + i - channels] : 0, b = y ? out[(y - 1) * stride + i] : 0;
+      const c = y && i >= channels ? out[(y - 1) * stride + i - channels] : 0;
+      const p = a + b - c, pa = Math.abs(p - a), pb = Math.abs(p - b), pc = Math.abs(p - c);
+      const predicted = [0, a, b, (a + b) >> 1, pa <= pb && pa <= pc ? a : pb <= pc ? b : c][filter];
+      out[y * stride + i] = (raw[line + i] + predicted) & 255;
+    }
+  }
+  return { w, h, rgb: (x, y) => [0, 1, 2].map((k) => out[(y * w + x) * channels + k]) };
+}
+
+/**
+ * What the legends show, read in the page at one moment with the frame header they were drawn from:
+ * per legend (A, B) its visibility, range, ticks, lines, and pixels of its bar: the colour strip
+ * (right) at the top and bottom row and the opacity part (left) at the top, with the colours the
+ * scene's transfer function gives there (transfer.js, the editor's and the renderer's colours) and
+ * where on the page those pixels are (for the screenshot).
+ */
+const legendState = (page) =>
+  page.evaluate(async () => {
+    const { describe, colourAt, opacityAt } = await import("/js/transfer.js");
+    const s = window.iris;
+    const legends = ["a", "b"].map((letter, i) => {
+      const el = document.getElementById(`legend-${letter}`);
+      const out = {
+        visible: !!el && !el.hidden && el.offsetParent !== null,
+        min: Number(el.dataset.min), max: Number(el.dataset.max), source: el.dataset.source,
+        how: el.querySelector(".legend-how").textContent, constant: el.querySelector(".legend-constant").hidden ? "" : el.querySelector(".legend-constant").textContent,
+        title: el.querySelector(".legend-title").textContent.replace(/\s+/g, " ").trim(),
+        ticks: [...el.querySelectorAll(".legend-tick")].map((t) => ({ text: t.textContent, value: Number(t.dataset.value), y: t.getBoundingClientRect().top })),
+      };
+      const bar = el.querySelector(".legend-bar"), tf = s.scene.sources?.[i]?.transfer_function;
+      if (!out.visible || out.constant || !tf) return out;
+      const w = bar.width, h = bar.height, px = bar.getContext("2d").getImageData(0, 0, w, h).data;
+      const at = (x, y) => [0, 1, 2].map((k) => px[(y * w + x) * 4 + k]);
+      const d = describe(tf), rgb = (v) => colourAt(d, v).map((c) => Math.round(255 * c));
+      const stripX = w - 2, rect = bar.getBoundingClientRect(), left = rect.left + bar.clientLeft, top = rect.top + bar.clientTop;
+      let opaque = 0;
+      for (let k = 3; k < px.length; k += 4) opaque += px[k] === 255;
+      const aTop = opacityAt(d, 1 - 0.5 / h);
+      out.bar = {
+        w, h, opaque: opaque / (w * h),
+        top: at(stripX, 0), bottom: at(stripX, h - 1), wantTop: rgb(1 - 0.5 / h), wantBottom: rgb(0.5 / h),
+        // The checkerboard's first cell (#5a5a5a) under the top colour at the top opacity.
+        alphaTop: at(1, 0), wantAlphaTop: rgb(1 - 0.5 / h).map((c) => Math.round(c * aTop + 90 * (1 - aTop))),
+        onPage: [[stripX, 0], [stripX, h - 1], [1, 0]].map(([x, y]) => [Math.round(left + x), Math.round(top + y)]),
+      };
+      return out;
+    });
+    return { frame: s.frame, scene: s.scene, legends };
+  });
+
+/** Whether colour a is within `levels` of colour b in each of b's channels. */
+const near = (a, b, levels) => b.every((v, k) => Math.abs(a[k] - v) <= levels);
+const relClose = (a, b, rel = 1e-5) => Math.abs(a - b) <= rel * Math.max(Math.abs(a), Math.abs(b), 1e-30);
+
+/**
+ * Checks the legends against the frame header they were drawn from and the scene's weight and
+ * transfer functions; with a screenshot's PNG, that the bars are on the page as drawn. Returns the state.
+ */
+function checkLegends(state, png = null) {
+  const { frame, scene, legends } = state;
+  const sources = scene.sources ?? [], w = scene.weight_a ?? 1;
+  const shows = [sources.length === 1 || w > 0, sources.length > 1 && w < 1];
+  legends.forEach((l, i) => {
+    const letter = "AB"[i];
+    check(l.visible === shows[i], `legend ${letter} ${shows[i] ? "shown" : "not shown"} (weight of A ${w}, ${sources.length} sources)`);
+    if (!l.visible) return;
+    const r = (frame.ranges ?? []).find((e) => e.source === l.source);
+    check(r && l.min === r.min && l.max === r.max, `legend ${letter} (${l.title}) shows the frame's range of ${l.source}: ${l.min} … ${l.max}`);
+    if (r.min === r.max) {
+      check(/ = .* everywhere$/.test(l.constant) && l.ticks.length === 0, `legend ${letter}: a source that is one value everywhere says so (${l.constant}), no ticks`);
+      return;
+    }
+    const span = r.max - r.min;
+    check(l.ticks.length >= 4 && l.ticks.length <= 6, `legend ${letter}: ${l.ticks.length} ticks (${l.ticks.map((t) => t.text).join(", ")})`);
+    const outside = l.ticks.filter((t) => {
+      const read = Number(t.text);
+      return !(Number.isFinite(read) && read >= r.min - 1e-9 * span && read <= r.max + 1e-9 * span && relClose(read, t.value, 1e-9));
+    });
+    check(outside.length === 0, `legend ${letter}: the tick labels are numbers within the frame's range ${r.min} … ${r.max}${outside.length ? `, not ${outside.map((t) => t.text)}` : ""}`);
+    check(l.ticks.every((t, k) => k === 0 || (t.value > l.ticks[k - 1].value && t.y < l.ticks[k - 1].y)), `legend ${letter}: ticks rise up the bar`);
+    const b = l.bar;
+    check(b && b.opaque > 0.99, `legend ${letter}: the bar is drawn (${b ? (b.opaque * 100).toFixed(0) : 0} % of its pixels opaque)`);
+    check(near(b.top, b.wantTop, 3) && near(b.bottom, b.wantBottom, 3) && !near(b.top, b.bottom, 40),
+      `legend ${letter}: the bar's colours are the transfer function's: rgb(${b.top}) at the top (want ${b.wantTop}), rgb(${b.bottom}) at the bottom (want ${b.wantBottom})`);
+    check(near(b.alphaTop, b.wantAlphaTop, 4), `legend ${letter}: the opacity shows over the checkerboard (rgb(${b.alphaTop}), want ${b.wantAlphaTop})`);
+    if (png) {
+      const seen = b.onPage.map(([x, y]) => png.rgb(x, y));
+      const drawn = [b.top, b.bottom, b.alphaTop];
+      check(seen.every((c, k) => near(c, drawn[k], 6)),
+        `legend ${letter}: the screenshot shows the bar as drawn (${seen.map((c) => `rgb(${c})`).join(", ")})`);
+    }
+  });
+  return state;
 }
 
 function watch(page, label, problems) {
@@ -223,6 +352,9 @@ async function run() {
     check(await viewer.isDisabled("#pause"), "its steering controls are disabled");
     check(await viewer.isDisabled("#quality") && await viewer.isDisabled("#adaptive"),
       "the stream's quality controls too (the server refuses them from a watcher)");
+    check(await viewer.isDisabled("#range-a select") && await viewer.isDisabled("#range-a .range-lock") && await viewer.isDisabled("#range-a .range-lo"),
+      "and the range controls");
+    check(await viewer.isEnabled("#legend-toggle") && await viewer.isVisible("#legend-a"), "a watcher has the legend too (it steers nothing)");
 
     // 3b. A wrong token is refused, and the page says so where the picture would be (its console's
     // failed WebSocket is the expected refusal, so this page is not watched for errors).
@@ -362,6 +494,103 @@ async function run() {
     await screenshot(page, "background");
     await page.locator("#background").fill("#000000");
     await until("the background back to black", () => iris(page, "s.scene.background && s.scene.background.every((c) => c === 0)"));
+
+    // 6c. The colour legends over the image: one per source in the picture (the demo's A and B at
+    // weight 0.5), drawn from the range the frame shown was rendered with, in the colours of the
+    // scene's transfer functions, and on the page as drawn (the screenshot's pixels).
+    await until("a frame in the black background", async () => {
+      await page.waitForTimeout(300);
+      const [r, g, b] = (await grab(page)).data.slice(0, 3);
+      return r + g + b < 24;
+    });
+    const legendPng = decodePng(await screenshot(page, "legend"));
+    const shown = checkLegends(await legendState(page), legendPng);
+    say(`legends: ${shown.legends.filter((l) => l.visible).map((l) => `${l.title}: ${l.constant || l.ticks.map((t) => t.text).join(" ")} (${l.how})`).join("; ")}`);
+    const rangeA = () => iris(page, "s.scene.sources[0].range");
+    const entryA = () => iris(page, "s.frame.ranges && s.frame.ranges[0]");
+    check(JSON.stringify(await rangeA()) === JSON.stringify({ percentile: [0.01, 99.99] }) && (await page.inputValue("#range-a select")) === "percentile" &&
+      (await page.inputValue("#range-a .range-lo")) === "0.01" && (await page.inputValue("#range-a .range-hi")) === "99.99",
+      "source A's range is the default percentile 0.01–99.99 %, and the control shows it");
+    check(["percentile", "auto"].includes((await entryA()).mode), `the frame says how: ${(await entryA()).mode}`);
+
+    // The range control: auto (the global min and max) ...
+    await page.selectOption("#range-a select", "auto");
+    await until("the relayed range auto", async () => (await rangeA()) === "auto");
+    const auto = await until("a frame rendered with the automatic range", async () => {
+      const e = await entryA();
+      return e && e.mode === "auto" ? e : null;
+    });
+    check(auto.min < auto.max && auto.unit === "V/m" && auto.unit_si > 0, `auto: E_magnitude ${auto.min} … ${auto.max} ${auto.unit} (unit_si ${auto.unit_si})`);
+    await page.waitForTimeout(500);  // the frame of the auto range is the one on screen
+    const imgAuto = await grab(page);
+    check((await legendState(page)).legends[0].how === "auto (min–max)", "the legend says auto (min–max)");
+    // ... Lock: the range of the frame shown, fixed (in the simulation's units: the frame's over unit_si) ...
+    await page.click("#range-a .range-lock");
+    const lockedRange = await until("the relayed fixed range", async () => {
+      const r = await rangeA();
+      return Array.isArray(r) ? r : null;
+    });
+    // The scene keeps single precision and its echo writes each number's shortest decimal: compare as floats.
+    const sameFloats = (a, b) => a.length === b.length && a.every((v, k) => Math.fround(v) === Math.fround(b[k]));
+    check(sameFloats(lockedRange, [auto.min / auto.unit_si, auto.max / auto.unit_si]),
+      `Lock sends the frame's range: [${lockedRange}] = [${auto.min}, ${auto.max}] / ${auto.unit_si}`);
+    const locked = await until("a frame rendered with the locked range", async () => {
+      const e = await entryA();
+      return e && e.mode === "fixed" ? e : null;
+    });
+    check(relClose(locked.min, auto.min) && relClose(locked.max, auto.max), `the locked frame's range is the one locked: ${locked.min} … ${locked.max} ${locked.unit}`);
+    await until("the legend to say locked", async () => (await legendState(page)).legends[0].how === "locked");
+    check((await page.inputValue("#range-a select")) === "fixed" && relClose(Number(await page.inputValue("#range-a .range-max")), auto.max, 1e-6) &&
+      (await page.textContent("#range-a .range-fixed-unit")) === "V/m", `the control shows fixed ${await page.inputValue("#range-a .range-min")} … ${await page.inputValue("#range-a .range-max")} V/m`);
+    // ... and a narrow fixed range, typed in V/m: more of the field reaches the top of the colour scale.
+    // (typed as a person would: three digits, "5.16e11")
+    const narrowText = (auto.min + 0.1 * (auto.max - auto.min)).toExponential(2).replace("e+", "e"), narrowMax = Number(narrowText);
+    check(narrowMax > auto.min, `a tenth of the range: max ${narrowText} V/m`);
+    await page.fill("#range-a .range-max", narrowText);
+    await page.press("#range-a .range-max", "Enter");
+    const narrowRaw = [Number(await page.inputValue("#range-a .range-min")) / auto.unit_si, narrowMax / auto.unit_si];
+    await until("the relayed narrow range", async () => {
+      const r = await rangeA();
+      return Array.isArray(r) && sameFloats(r, narrowRaw);
+    });
+    const narrow = await until("a frame rendered with the narrow range", async () => {
+      const e = await entryA();
+      return e && e.mode === "fixed" && relClose(e.max, narrowMax) ? e : null;
+    });
+    const imgFixed = await until("the picture of the narrow range", async () => {
+      await page.waitForTimeout(300);
+      const img = await grab(page);
+      return changed(imgAuto, img) > MIN_CHANGED ? img : null;
+    });
+    const [bAuto, bFixed] = [brightness(imgAuto), brightness(imgFixed)];
+    say(`auto → fixed [${narrow.min}, ${narrow.max}]: brightness ${bAuto.toFixed(2)} → ${bFixed.toFixed(2)}, coverage ${(coverage(imgAuto) * 100).toFixed(1)} % → ${(coverage(imgFixed) * 100).toFixed(1)} %`);
+    check(bFixed > bAuto * 1.1, `a range of a tenth lights up more of the picture (brightness ${bAuto.toFixed(2)} → ${bFixed.toFixed(2)}, ${(changed(imgAuto, imgFixed) * 100).toFixed(1)} % of the pixels changed)`);
+    const narrowLegend = checkLegends(await legendState(page), decodePng(await screenshot(page, "range-fixed")));
+    check(narrowLegend.legends[0].how === "fixed" && narrowLegend.legends[0].max === narrow.max, `the legend follows: ${narrowLegend.legends[0].ticks.map((t) => t.text).join(" ")} (fixed)`);
+    // Back to the default percentiles; then a low percentile above the high one is not sent, and says so.
+    await page.selectOption("#range-a select", "percentile");
+    await until("the relayed percentile range", async () => JSON.stringify(await rangeA()) === JSON.stringify({ percentile: [0.01, 99.99] }));
+    await until("a frame of the percentile range", async () => ["percentile", "auto"].includes((await entryA())?.mode) && (await entryA()).max !== narrow.max);
+    const sentBefore = await iris(page, "s.stats.sent");
+    await page.fill("#range-a .range-hi", "0.005");
+    await page.press("#range-a .range-hi", "Enter");
+    await page.waitForTimeout(800);  // a window in which nothing may be sent (not a bound)
+    const invalid = await page.evaluate(() => {
+      const hi = document.querySelector("#range-a .range-hi"), note = document.querySelector("#range-a .range-error");
+      return { invalid: hi.matches(":invalid"), title: hi.title, note: note.hidden ? "" : note.textContent };
+    });
+    check(invalid.invalid && invalid.title && invalid.note === invalid.title, `hi 0.005 % below lo 0.01 %: the field is marked invalid ("${invalid.note}")`);
+    check((await iris(page, "s.stats.sent")) === sentBefore && JSON.stringify(await rangeA()) === JSON.stringify({ percentile: [0.01, 99.99] }),
+      "and nothing was sent: the simulation keeps 0.01–99.99 %");
+    await screenshot(page, "range-invalid");
+    await page.fill("#range-a .range-hi", "99.99");
+    await page.press("#range-a .range-hi", "Enter");
+    await until("the field valid again", () => page.evaluate(() => !document.querySelector("#range-a .range-hi").matches(":invalid")));
+    // The legend is this browser's choice: off and on again.
+    await page.uncheck("#legend-toggle");
+    check(await page.isHidden("#legends"), "the Legend box hides the legends");
+    await page.check("#legend-toggle");
+    await until("the legends back", () => page.isVisible("#legend-a"));
 
     // 7. While paused the time step stayed put (frames came, for the camera and the colours).
     await page.waitForTimeout(1500);  // a window in which the step must not move (not a bound)

@@ -1,7 +1,8 @@
 #!/usr/bin/env node
 // The browser client's logic without a browser (Node): what it accepts from the server, the
-// messages it builds, the camera model, the erf opacity and the colormaps (which must be the
-// renderer's, src/core/colormaps.cpp). Exit 0 pass, 1 fail.
+// messages it builds, the camera model, the erf opacity, the colormaps (which must be the
+// renderer's, src/core/colormaps.cpp), the legend's ticks and model and the range control's
+// messages. Exit 0 pass, 1 fail.
 
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
@@ -9,11 +10,13 @@ import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
 import test from "node:test";
 
-import { parseText, parseFrame, checkScene, Msg, describeRanges, formatValue } from "../../web/js/protocol.js";
+import { parseText, parseFrame, checkScene, checkRange, Msg, describeRanges, formatValue } from "../../web/js/protocol.js";
 import { orbit, pan, zoom, defaultCamera, length, sub, dot, normalize } from "../../web/js/camera.js";
 import { erf, erfOpacity, describe, opacityAt } from "../../web/js/transfer.js";
 import { COLORMAP_NAMES, colormapColor } from "../../web/js/colormaps.js";
 import { checkEntry } from "../../web/js/gallery.js";
+import { niceTicks, tickLabel, legendModel, visibleSources, rangeEntry } from "../../web/js/legend.js";
+import { rangeState, percentileRange, fixedRange, lockRange, rangeUpdate, parseField, fieldText } from "../../web/js/range.js";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "../..");
 
@@ -209,4 +212,164 @@ test("gallery entries are checked", () => {
   const e = checkEntry({ name: "lwfa", width: 320, height: -1, step: 3, state: "weird", viewers: 2, sources: ["E", 3] });
   assert.deepEqual(e, { name: "lwfa", width: 320, height: null, step: 3, state: "unknown", viewers: 2, sources: ["E"] });
   assert.equal(checkEntry({ name: "crashed", state: "lost" }).state, "lost");
+});
+
+// --- the legend and the range control ------------------------------------------------------------
+
+test("frames: a range's mode and unit_si are checked, and may be left out (older simulations)", () => {
+  const entry = { source: "E_magnitude", min: 0, max: 7.3e9, unit: "V/m" };
+  for (const extra of [{}, { mode: "auto" }, { mode: "percentile", unit_si: 1.7e12 }, { mode: "fixed", unit_si: 1 }, { unit_si: 1e-30 }]) {
+    const r = parseFrame(frame({ ...goodHeader, ranges: [{ ...entry, ...extra }] }));
+    assert.ok(r.ok, `${JSON.stringify(extra)}: ${r.error}`);
+  }
+  for (const extra of [{ mode: "locked" }, { mode: "" }, { mode: 1 }, { unit_si: 0 }, { unit_si: -1 }, { unit_si: "1" }, { unit_si: null }, { lo: 0.01 }]) {
+    const r = parseFrame(frame({ ...goodHeader, ranges: [{ ...entry, ...extra }] }));
+    assert.equal(r.ok, false, `accepted ${JSON.stringify(extra)}`);
+    assert.match(r.error, /range/);
+  }
+  // JSON has no infinity: 1e999 parses as Infinity and is refused like any non-finite factor.
+  assert.equal(parseFrame(frame(`{"step": 1, "width": 4, "height": 4, "format": "jpeg", "ranges": [{"source": "E", "min": 0, "max": 1, "unit_si": 1e999}]}`)).ok, false);
+});
+
+test("scene ranges: auto, [min, max] and percentiles are accepted; anything else is refused", () => {
+  for (const r of ["auto", [0, 5], [-1e30, 1e30], { percentile: [0.01, 99.99] }, { percentile: [0, 100] }])
+    assert.equal(checkRange(r), null, JSON.stringify(r));
+  for (const r of ["Auto", "percentile", [5, 5], [5, 0], [0], [0, "1"], [0, 1e39], { percentile: [50, 50] }, { percentile: [60, 40] },
+    { percentile: [-1, 50] }, { percentile: [0, 101] }, { percentile: [0, 50], lo: 1 }, { percentile: 5 }, {}, null, 3])
+    assert.notEqual(checkRange(r), null, `accepted ${JSON.stringify(r)}`);
+  // In the SceneState: the percentile form is valid, a broken one refuses the whole message.
+  assert.ok(parseText(JSON.stringify({ type: "SceneState", value: { sources: [{ name: "E", range: { percentile: [0.01, 99.99] } }] } })).ok);
+  assert.ok(parseText(JSON.stringify({ type: "SceneState", value: { sources: [{ name: "E", range: "auto" }, { name: "B", range: [0, 2] }] } })).ok);
+  assert.equal(parseText(JSON.stringify({ type: "SceneState", value: { sources: [{ name: "E", range: { percentile: [99, 1] } }] } })).ok, false);
+});
+
+test("legend ticks: 4 to 6 nice numbers inside the range, labelled with the digits they need", () => {
+  const cases = [
+    [0, 7.3e9, [0, 2e9, 4e9, 6e9], ["0", "2e9", "4e9", "6e9"]],
+    [0, 1.234e12, [0, 2.5e11, 5e11, 7.5e11, 1e12], ["0", "2.5e11", "5e11", "7.5e11", "1e12"]],
+    [-3.2e-7, 5.1e-7, [-2e-7, 0, 2e-7, 4e-7], ["-2e-7", "0", "2e-7", "4e-7"]],
+    [0.1 + 0.2, 1, [0.4, 0.6, 0.8, 1], ["0.4", "0.6", "0.8", "1"]],
+    [12, 13.7, [12, 12.5, 13, 13.5], ["12", "12.5", "13", "13.5"]],
+  ];
+  for (const [min, max, values, labels] of cases) {
+    const t = niceTicks(min, max);
+    assert.deepEqual(t.values, values, `${min}…${max}`);
+    assert.deepEqual(t.values.map((v) => tickLabel(v, t.place)), labels, `${min}…${max}`);
+  }
+  // 1000.5 … 1003.7: three significant digits would print 1000 for every tick.
+  const narrow = niceTicks(1000.5, 1003.7);
+  assert.deepEqual(narrow.values.map((v) => tickLabel(v, narrow.place)), ["1000.5", "1001.25", "1002", "1002.75", "1003.5"]);
+  // Over ranges of every size and sign: 4–6 ticks, inside, equally spaced, distinct labels that read back.
+  let seed = 12345;
+  const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+  for (let i = 0; i < 20000; ++i) {
+    const min = (random() - 0.3) * 10 ** (random() * 40 - 20);
+    const max = min + Math.max(Math.abs(min), 1e-30) * 10 ** (random() * 8 - 4) * (random() + 1e-3);
+    if (!(max > min)) continue;
+    const t = niceTicks(min, max), span = max - min;
+    assert.ok(t.values.length >= 4 && t.values.length <= 6, `${t.values.length} ticks for ${min}…${max}`);
+    for (const v of t.values) assert.ok(v >= min - 1e-9 * span && v <= max + 1e-9 * span, `tick ${v} outside ${min}…${max}`);
+    for (let k = 1; k < t.values.length; ++k) assert.ok(Math.abs(t.values[k] - t.values[k - 1] - t.step) <= 1e-6 * t.step, `uneven ticks ${t.values}`);
+    const labels = t.values.map((v) => tickLabel(v, t.place));
+    assert.equal(new Set(labels).size, labels.length, `repeated labels ${labels}`);
+    labels.forEach((l, k) => assert.ok(Math.abs(Number(l) - t.values[k]) <= 1e-9 * Math.max(Math.abs(t.values[k]), t.step), `label ${l} for ${t.values[k]}`));
+  }
+  for (const [min, max] of [[1, 1], [2, 1], [0, Infinity], [NaN, 1]]) assert.deepEqual(niceTicks(min, max).values, [], `${min}…${max}`);
+});
+
+test("legend model: one legend per source in the picture, from the frame's ranges and the scene's transfer functions", () => {
+  const tfA = { colormap: "red-green", opacity: { points: [[0, 0], [0.12, 0], [1, 0.6]] } };
+  const tfB = { colormap: "temperature", opacity: 0.5 };
+  const scene = {
+    weight_a: 0.5,
+    sources: [{ name: "E_magnitude", range: { percentile: [0.01, 99.99] }, transfer_function: tfA }, { name: "charge_density", range: "auto", transfer_function: tfB }],
+  };
+  const header = {
+    step: 24,
+    ranges: [
+      { source: "E_magnitude", min: 0, max: 7.3e9, unit: "V/m", mode: "percentile", unit_si: 1.7e12 },
+      { source: "charge_density", min: 0, max: 0, unit: "C/m^3", mode: "auto", unit_si: 3e4 },
+    ],
+  };
+  const [a, b] = legendModel(header, scene);
+  assert.equal(a.letter, "A");
+  assert.equal(a.unit, "V/m");
+  assert.equal(a.how, "percentile 0.01–99.99 %");
+  assert.equal(a.constant, "");
+  assert.deepEqual(a.ticks.map((t) => t.label), ["0", "2e9", "4e9", "6e9"]);
+  assert.ok(Math.abs(a.ticks[1].at - 2 / 7.3) < 1e-12, "a tick sits where its value is on the bar");
+  assert.equal(a.tf, tfA);
+  assert.equal(b.constant, "charge_density = 0 C/m³ everywhere");
+  assert.deepEqual(b.ticks, []);
+  assert.equal(b.how, "auto (min–max)");
+  // The weight decides which sources the picture shows; one source is drawn whatever the weight.
+  assert.deepEqual(visibleSources({ ...scene, weight_a: 1 }), [0]);
+  assert.deepEqual(visibleSources({ ...scene, weight_a: 0 }), [1]);
+  assert.deepEqual(visibleSources({ weight_a: 0, sources: [scene.sources[0]] }), [0]);
+  assert.deepEqual(visibleSources({}), []);
+  assert.deepEqual(legendModel(header, { ...scene, weight_a: 1 }).map((e) => e.source), ["E_magnitude"]);
+  // An older frame (no mode, no unit_si) reads as auto; fixed says "locked" only for the range this
+  // client locked (in the simulation's units: the shown values over unit_si).
+  const old = { step: 1, ranges: [{ source: "E_magnitude", min: 1, max: 3, unit: "" }, header.ranges[1]] };
+  assert.equal(legendModel(old, scene)[0].how, "auto (min–max)");
+  assert.equal(legendModel(old, scene)[0].unit, "");
+  const fixed = { step: 1, ranges: [{ ...header.ranges[0], mode: "fixed" }, header.ranges[1]] };
+  assert.equal(legendModel(fixed, scene)[0].how, "fixed");
+  const raw = [0, 7.3e9 / 1.7e12].map(Math.fround);
+  assert.equal(legendModel(fixed, scene, [raw, null])[0].how, "locked");
+  assert.equal(legendModel(fixed, scene, [[0, 1], null])[0].how, "fixed");
+  // The key changes with what the legend shows, not with the frame.
+  assert.equal(legendModel({ ...header, step: 99 }, scene)[0].key, a.key);
+  assert.notEqual(legendModel(fixed, scene)[0].key, a.key);
+  assert.notEqual(legendModel(header, { ...scene, sources: [{ ...scene.sources[0], transfer_function: tfB }, scene.sources[1]] })[0].key, a.key);
+  // A source whose range the frame left out (not finite) is found by name, or has no legend.
+  const onlyB = { step: 1, ranges: [header.ranges[1]] };
+  assert.equal(rangeEntry(onlyB, scene, 0), null);
+  assert.equal(rangeEntry(onlyB, scene, 1), header.ranges[1]);
+  assert.deepEqual(legendModel(onlyB, scene).map((e) => e.letter), ["B"]);
+});
+
+test("range control: scene ranges shown, typed ranges checked, SceneUpdates built for source A and B", () => {
+  assert.deepEqual(rangeState(undefined), { mode: "percentile", lo: 0.01, hi: 99.99 }, "the default");
+  assert.deepEqual(rangeState({ percentile: [1, 99] }), { mode: "percentile", lo: 1, hi: 99 });
+  assert.deepEqual(rangeState("auto"), { mode: "auto" });
+  assert.deepEqual(rangeState([0.5, 2]), { mode: "fixed", min: 0.5, max: 2 });
+
+  assert.deepEqual(percentileRange(0.01, 99.99), { ok: true, value: { percentile: [0.01, 99.99] } });
+  assert.deepEqual(percentileRange(0, 100).value, { percentile: [0, 100] });
+  for (const [lo, hi, field] of [[50, 50, "hi"], [60, 40, "hi"], [-1, 50, "lo"], [0, 100.5, "hi"], [NaN, 50, "lo"], [0, Infinity, "hi"]]) {
+    const r = percentileRange(lo, hi);
+    assert.equal(r.ok, false, `accepted ${lo}, ${hi}`);
+    assert.equal(r.field, field, `${lo}, ${hi}`);
+    assert.equal(typeof r.error, "string");
+  }
+  // Fixed: typed in the unit shown, sent in the simulation's (divided by unit_si), single precision.
+  const f = fixedRange(0, 3.4e9, 1.7e12);
+  assert.ok(f.ok);
+  assert.deepEqual(f.value, [0, Math.fround(3.4e9 / 1.7e12)]);
+  assert.equal(checkRange(f.value), null, "what is sent passes the scene's check");
+  for (const [min, max, unitSi] of [[1, 1, 1], [2, 1, 1], [NaN, 1, 1], [0, 1e39, 1], [0, 1, 0], [1, 1 + 1e-9, 1]])
+    assert.equal(fixedRange(min, max, unitSi).ok, false, `accepted ${min}, ${max} / ${unitSi}`);
+  assert.ok(Number.isNaN(parseField("")), "an empty field is not 0");
+  assert.ok(Number.isNaN(parseField("  ")));
+  assert.equal(parseField("7.3e9"), 7.3e9);
+  // Lock: the frame's range in the simulation's units.
+  const entry = { source: "E_magnitude", min: 1e9, max: 7.3e9, unit: "V/m", mode: "percentile", unit_si: 1.7e12 };
+  assert.deepEqual(lockRange(entry).value, [Math.fround(1e9 / 1.7e12), Math.fround(7.3e9 / 1.7e12)]);
+  assert.deepEqual(lockRange({ ...entry, unit_si: undefined }).value, [1e9, Math.fround(7.3e9)], "unit_si defaults to 1");
+  assert.equal(lockRange({ ...entry, min: 0, max: 0 }).ok, false, "a constant source has no range to lock");
+  assert.equal(lockRange(null).ok, false);
+  // Source A is entry 0; source B is entry 1 behind an empty entry that leaves A as it is.
+  assert.deepEqual(Msg.sceneUpdate(rangeUpdate(0, { percentile: [0.01, 99.99] })), { type: "SceneUpdate", value: { sources: [{ range: { percentile: [0.01, 99.99] } }] } });
+  assert.deepEqual(rangeUpdate(1, [0, 5]), { sources: [{}, { range: [0, 5] }] });
+  assert.deepEqual(rangeUpdate(0, "auto"), { sources: [{ range: "auto" }] });
+  assert.throws(() => rangeUpdate(0, [5, 0]));
+  assert.equal(checkScene(rangeUpdate(1, { percentile: [1, 2] })), null);
+  // Fields show single precision's digits, in a form a number input takes.
+  assert.equal(fieldText(7.3e9), "7.3e9");
+  assert.equal(fieldText(0.01), "0.01");
+  assert.equal(fieldText(Math.fround(99.99)), "99.99");
+  assert.equal(fieldText(1234.5678), "1234.568");
+  assert.equal(fieldText(0), "0");
+  assert.equal(fieldText(NaN), "");
 });

@@ -6,6 +6,8 @@ import { Msg, describeRanges } from "./protocol.js";
 import { CameraControls } from "./controls.js";
 import { DEFAULT_CAMERA, axisCamera, copyCamera, defaultCamera, length, sub } from "./camera.js";
 import { TransferEditor } from "./transfer.js";
+import { RangeControl } from "./range.js";
+import { Legend, legendModel, rangeEntry } from "./legend.js";
 import { SteeringControls } from "./steering.js";
 import { Panels } from "./panels.js";
 import { Gallery } from "./gallery.js";
@@ -14,6 +16,7 @@ import { Guard, Throttle } from "./guard.js";
 
 const $ = (id) => document.getElementById(id);
 const TOKEN_KEY = "iris.token";
+const LEGEND_KEY = "iris.legend";
 
 const app = {
   connection: new Connection(),
@@ -149,16 +152,39 @@ function setCanSteer(can) {
 }
 
 const steering = new SteeringControls(steer);
-const editors = [0, 1].map((i) =>
-  new TransferEditor($(i === 0 ? "tf-a" : "tf-b"), i, (tf) => {
-    const sources = (app.scene.sources ?? []).length;
-    if (i >= sources) {
-      toast(i === 1 ? "Choose a source B first (F1)." : "The simulation has no source yet.");
-      return;
+
+// Changes keys of source i (entry i of the scene's "sources"; an empty entry leaves source A as it is).
+function steerSource(i, keys) {
+  const sources = (app.scene.sources ?? []).length;
+  if (i >= sources) {
+    toast(i === 1 ? "Choose a source B first (F1)." : "The simulation has no source yet.");
+    return false;
+  }
+  return steer(Msg.sceneUpdate({ sources: i === 0 ? [keys] : [{}, keys] }));
+}
+const editors = [0, 1].map((i) => new TransferEditor($(i === 0 ? "tf-a" : "tf-b"), i, (tf) => steerSource(i, { transfer_function: tf })));
+const rangeControls = [0, 1].map((i) => new RangeControl($(i === 0 ? "range-a" : "range-b"), i, (range) => steerSource(i, { range })));
+
+// The legend over the image (this browser's choice, kept like the panels' folding).
+const legend = new Legend($("legends"));
+function initLegendToggle() {
+  const box = $("legend-toggle");
+  try {
+    box.checked = localStorage.getItem(LEGEND_KEY) !== "off";
+  } catch {
+    // no storage: on, as by default
+  }
+  legend.setEnabled(box.checked);
+  box.addEventListener("change", () => {
+    legend.setEnabled(box.checked);
+    try {
+      localStorage.setItem(LEGEND_KEY, box.checked ? "on" : "off");
+    } catch {
+      // not kept
     }
-    const entries = i === 0 ? [{ transfer_function: tf }] : [{}, { transfer_function: tf }];
-    steer(Msg.sceneUpdate({ sources: entries }));
-  }));
+  });
+}
+initLegendToggle();
 
 // --- camera ----------------------------------------------------------------------------------------
 
@@ -270,6 +296,8 @@ function onSceneState(scene) {
     editor.setSourceName(sources[i]?.name ?? (i === 1 ? "none" : "—"));
     editor.root.classList.toggle("absent", !sources[i]);
     if (sources[i]?.transfer_function) editor.setFromScene(sources[i].transfer_function);
+    rangeControls[i].root.classList.toggle("absent", !sources[i]);
+    rangeControls[i].setFromScene(sources[i] ?? null);
   });
   app.cameraGuard.apply(() => {
     const c = sceneCamera();
@@ -337,6 +365,10 @@ function onShown(frame) {
   $("ranges").textContent = ranges.lines.join(" · ");
   $("constant-notice").textContent = ranges.notice;
   $("constant-notice").hidden = !ranges.notice;
+  // The legends and the range controls follow the frame shown (its ranges and units), the legends
+  // with the scene's transfer functions and weight; a legend is redrawn only when it changed.
+  rangeControls.forEach((control, i) => control.setFrameRange(rangeEntry(h, app.scene, i)));
+  legend.show(legendModel(h, app.scene, rangeControls.map((control) => control.lockedRange())));
 }
 
 // The frame rates and this browser's cost per frame; the counters also go into the read-out's data
@@ -403,6 +435,7 @@ function connect(name) {
   app.sources = [];
   steering.setSources([]);
   app.viewer.clear();
+  legend.clear();
   $("placeholder").hidden = false;
   $("placeholder").textContent = `Waiting for the first frame of ${name}…`;
   $("step").textContent = "—";

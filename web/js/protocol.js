@@ -63,6 +63,28 @@ function checkTransferFunction(tf, where) {
   return null;
 }
 
+export const FLOAT_MAX = 3.4028234663852886e38;  // the scene's numbers are single precision (docs/SCENE.md)
+const isPercent = (v) => isFiniteNumber(v) && v >= 0 && v <= 100;
+
+/**
+ * A source's range (docs/SCENE.md): "auto", [min, max] in the simulation's own units with min < max
+ * in single precision, or {"percentile": [lo, hi]} with 0 <= lo < hi <= 100. Returns null or why not.
+ */
+export function checkRange(r) {
+  if (r === "auto") return null;
+  if (Array.isArray(r)) {
+    if (!isVec(r, 2) || !r.every((v) => Math.abs(v) <= FLOAT_MAX)) return "[min, max] is not two finite numbers";
+    return Math.fround(r[0]) < Math.fround(r[1]) ? null : "min is not below max";
+  }
+  if (isObject(r)) {
+    if (Object.keys(r).some((k) => k !== "percentile")) return "an object other than {\"percentile\": [lo, hi]}";
+    const p = r.percentile;
+    if (!isVec(p, 2) || !p.every(isPercent)) return "percentile is not two numbers in [0, 100]";
+    return Math.fround(p[0]) < Math.fround(p[1]) ? null : "the low percentile is not below the high one";
+  }
+  return "neither \"auto\", [min, max] nor {\"percentile\": [lo, hi]}";
+}
+
 /** Checks the keys of a scene document (SPEC §5) that the client reads. Unknown keys are kept. */
 export function checkScene(s) {
   if (!isObject(s)) return "SceneState: value is not an object";
@@ -88,7 +110,10 @@ export function checkScene(s) {
       const src = s.sources[i];
       if (!isObject(src)) return `SceneState.sources[${i}]: not an object`;
       if (src.name !== undefined && typeof src.name !== "string") return `SceneState.sources[${i}].name: not a string`;
-      if (src.range !== undefined && src.range !== "auto" && !isVec(src.range, 2)) return `SceneState.sources[${i}].range: bad range`;
+      if (src.range !== undefined) {
+        const e = checkRange(src.range);
+        if (e) return `SceneState.sources[${i}].range: ${e}`;
+      }
       if (src.transfer_function !== undefined) {
         const e = checkTransferFunction(src.transfer_function, `SceneState.sources[${i}].transfer_function`);
         if (e) return e;
@@ -132,6 +157,11 @@ export function parseText(text) {
 
 // --- server → client binary frames ---------------------------------------------------------------
 
+// The keys of a frame's range entry (PROTOCOL §1, "The Image header"); mode and unit_si are
+// optional (older simulations send neither: "auto" and 1).
+const RANGE_KEYS = ["source", "min", "max", "unit", "mode", "unit_si"];
+export const RANGE_MODES = ["auto", "percentile", "fixed"];
+
 const JPEG_MAGIC = [0xff, 0xd8, 0xff];
 const PNG_MAGIC = [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a];
 const startsWith = (bytes, magic) => bytes.length >= magic.length && magic.every((b, i) => bytes[i] === b);
@@ -170,12 +200,17 @@ export function parseFrame(buffer) {
       if (!isFiniteNumber(v)) return fail(`frame header: timings.${k} is not a number`);
   }
   if (header.ranges !== undefined) {
-    // The range each source was mapped to [0, 1] with (SI in `unit`, when given).
+    // The range each source was mapped to [0, 1] with (SI in `unit`, when given), how it was chosen,
+    // and the factor from the simulation's own units to those of min and max.
     if (!Array.isArray(header.ranges) || header.ranges.length > 2) return fail("frame header: ranges is not a list of at most 2");
     for (const r of header.ranges) {
       if (!isObject(r) || typeof r.source !== "string" || !r.source || r.source.length > 128) return fail("frame header: a range has no source name");
+      const unknown = Object.keys(r).find((k) => !RANGE_KEYS.includes(k));
+      if (unknown !== undefined) return fail(`frame header: a range has an unknown key "${unknown.slice(0, 64)}"`);
       if (!isFiniteNumber(r.min) || !isFiniteNumber(r.max) || r.min > r.max) return fail("frame header: a range is not min <= max");
       if (r.unit !== undefined && (typeof r.unit !== "string" || r.unit.length > 16)) return fail("frame header: a range's unit is not a short string");
+      if (r.mode !== undefined && !RANGE_MODES.includes(r.mode)) return fail("frame header: a range's mode is not auto, percentile or fixed");
+      if (r.unit_si !== undefined && !(isFiniteNumber(r.unit_si) && r.unit_si > 0)) return fail("frame header: a range's unit_si is not a positive number");
     }
   }
   const bytes = new Uint8Array(buffer, 4 + headerLength);
@@ -184,15 +219,21 @@ export function parseFrame(buffer) {
   return ok({ header, bytes, mime: header.format === "jpeg" ? "image/jpeg" : "image/png" });
 }
 
-/** A value for people: three significant digits, exponents as 1.2e12, units with superscripts. */
-export function formatValue(v, unit = "") {
+/**
+ * A value for people: three significant digits (or `digits`, trailing zeros dropped), exponents as
+ * 1.2e12, units with superscripts.
+ */
+export function formatValue(v, unit = "", digits = 3) {
   let text;
   if (v === 0) text = "0";
-  else if (Math.abs(v) >= 1e-2 && Math.abs(v) < 1e4) text = String(Number(v.toPrecision(3)));
-  else text = v.toExponential(2).replace(/\.?0+e/, "e").replace("e+", "e");
-  const u = unit.replace("^2", "²").replace("^3", "³");
+  else if (Math.abs(v) >= 1e-2 && Math.abs(v) < 1e4) text = String(Number(v.toPrecision(digits)));
+  else text = v.toExponential(digits - 1).replace(/\.?0+e/, "e").replace("e+", "e");
+  const u = formatUnit(unit);
   return u ? `${text} ${u}` : text;
 }
+
+/** A unit symbol with superscripts: C/m^3 → C/m³. */
+export const formatUnit = (unit = "") => unit.replace("^2", "²").replace("^3", "³");
 
 /**
  * The ranges of a frame as lines for the read-out, and the notice for sources that are one value

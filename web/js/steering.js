@@ -255,6 +255,7 @@ export class SteeringControls {
   }
 
   setEnabled(enabled) {
-    for (const el of document.querySelectorAll(".steer input, .steer select, .steer-control")) el.disabled = !enabled;
+    // .local-control: a control of this page's own display (the legend), never steering.
+    for (const el of document.querySelectorAll(".steer input:not(.local-control), .steer select, .steer-control")) el.disabled = !enabled;
   }
 }

@@ -365,25 +365,6 @@ TEST(Absorber, PmlReflectsBelow1e4AtNormalIncidence) {
     EXPECT_LT(pml, 0.1 * damping);
 }
 
-// Field energy in B over time, for growth-rate fits; times in 1/ω_p.
-struct Series {
-    std::vector<double> t, magnetic, electric;
-};
-
-Series run_series(Simulation& sim, int steps) {
-    Series s;
-    const double wp = internal_plasma_frequency(sim);
-    const double dt = sim.config().dt / sim.units().time;
-    for (int n = 0; n < steps; ++n) {
-        sim.step();
-        Energies e = sim.energies();
-        s.t.push_back(sim.step_index() * dt * wp);
-        s.magnetic.push_back(e.b);
-        s.electric.push_back(e.e);
-    }
-    return s;
-}
-
 // |Σ_x B_z(x + ½) e^{-i k_m (x + ½)}| over the grid for modes m = 1 .. modes: the filaments' modes
 // along x (B_z of the currents J_y(x)), averaged over y and z.
 std::vector<double> bz_modes(Simulation& sim, int modes) {
@@ -460,22 +441,86 @@ TEST(Weibel, EachFilamentModeGrowsAtItsColdFluidRate) {
     }
 }
 
-TEST(KelvinHelmholtz, ShearLayerGrowsAtTheESKHIRate) {
-    // Electron-scale KHI of a step shear ±β0 (cold electrons, ions streaming with them):
-    // Γ_max = ω_pe / (√8 γ0) at k v0 ≈ 0.6 ω_p. Its surface mode decays over 1/k = β0 c / (0.6 ω_p)
-    // from the interface: at β0 = 0.2 that is 3 cells of 0.1 c/ω_p, too few (the measured rate
-    // halves); at the default β0 = 0.5 it is 8 cells.
-    SimConfig c = scenario_config("khi", large() ? Int3{128, 256, 4} : Int3{48, 96, 4});
-    c.ppc = large() ? 16 : 4;
+// The ESKHI of a step shear ±β0 c along y between cold slabs of electron density n (ions streaming
+// with them, too heavy to answer): with ω = iΓ the cold-fluid dispersion ε(ω − k v0) + ε(ω + k v0) = 0,
+// ε(Ω) = 1 − ω_p²/(γ0³ Ω²), is, for s = Γ² + (k v0)², γ0³ s² + s − 2 (k v0)² = 0 (docs/SIMULATION.md):
+// Γ_max = ω_p / (√8 γ0^{3/2}) at k v0 = √(3/8) γ0^{-3/2} ω_p. In units of ω_p and c/ω_p.
+double eskhi_rate(double k, double beta) {
+    const double g3 = std::pow(1 / (1 - beta * beta), 1.5), x = k * beta * k * beta;
+    const double s = (-1 + std::sqrt(1 + 8 * g3 * x)) / (2 * g3);
+    return s > x ? std::sqrt(s - x) : 0.0;
+}
+
+// |B̂_z(k_m)| of modes m = 1 .. modes along the flow (y), summed in quadrature over x (the mode lives
+// at both shear layers, with either sign) and averaged over z: k_y ≠ 0 alone, not the interface's
+// own k_y = 0 field, which carries most of the B energy.
+std::vector<double> flow_modes(Simulation& sim, int modes) {
+    const Layout& l = sim.fields().layout;
+    std::vector<float> bz = test::owned_component(sim, sim.fields().b, 2);
+    std::vector<double> out(size_t(modes), 0.0);
+    for (int m = 1; m <= modes; ++m) {
+        const double k = 2 * kPi * m / l.cells.y;
+        double power = 0;
+        for (int i = 0; i < l.cells.x; ++i) {
+            double re = 0, im = 0;
+            for (int kk = 0; kk < l.cells.z; ++kk)
+                for (int j = 0; j < l.cells.y; ++j) {
+                    const double v = bz[size_t(i + int64_t(l.cells.x) * (j + int64_t(l.cells.y) * kk))];
+                    re += v * std::cos(k * (j + 0.5));
+                    im -= v * std::sin(k * (j + 0.5));
+                }
+            power += re * re + im * im;
+        }
+        out[size_t(m - 1)] = std::sqrt(power) / l.cells.z;
+    }
+    return out;
+}
+
+struct EskhiRun {
+    double k = 0, measured = 0, expected = 0;
+};
+
+// The scenario's KHI at drift β (0.1 c/ω_p cells, 0.1 keV) with Ly = two wavelengths of the fastest
+// mode: mode 2 is that mode, fitted alone.
+EskhiRun eskhi_run(double beta, int nx, int ppc, int steps) {
+    const double g = 1 / std::sqrt(1 - beta * beta);
+    const double k_max = std::sqrt(3.0 / 8.0) / (beta * std::pow(g, 1.5));
+    const int ny = int(std::lround(2 * (2 * kPi / k_max) / 0.1));
+    SimConfig c = scenario_config("khi", Int3{nx, ny, 3});
+    c.drift = beta;
+    c.ppc = ppc;
     finish_config(c, 1);
     Simulation sim(c, MPI_COMM_SELF);
-    Series s = run_series(sim, 400);
-    const double gamma0 = 1 / std::sqrt(1 - c.drift * c.drift);
-    const double expected = 1 / (std::sqrt(8.0) * gamma0);
-    const double measured = test::field_growth_rate(s.t, s.magnetic, 1e-3, 1e-1);
-    std::printf("KHI (beta0 %.2f): field growth rate %.4f omega_p, theory %.4f (B energy %.3g -> %.3g J)\n", c.drift,
-                measured, expected, s.magnetic.front(), *std::max_element(s.magnetic.begin(), s.magnetic.end()));
-    EXPECT_NEAR(measured / expected, 1.0, 0.2);
+    const double wp = internal_plasma_frequency(sim), dt = c.dt / sim.units().time;
+    std::vector<double> t, a;
+    for (int n = 0; n < steps; ++n) {
+        sim.step();
+        t.push_back(sim.step_index() * dt * wp);
+        a.push_back(flow_modes(sim, 2)[1]);
+    }
+    EskhiRun r;
+    r.k = 2 * kPi * 2 / (ny * 0.1);
+    r.measured = mode_growth_rate(t, a);
+    r.expected = eskhi_rate(r.k, beta);
+    std::printf("ESKHI beta0 %.2f (%dx%dx3, %d ppc): mode k c/omega_p %.3f grows at %.4f omega_p, cold fluid %.4f "
+                "(Gamma_max %.4f; 1/(sqrt 8 gamma0) would be %.4f)\n",
+                beta, nx, ny, ppc, r.k, r.measured, r.expected, 1 / (std::sqrt(8.0) * std::pow(g, 1.5)), 1 / (std::sqrt(8.0) * g));
+    return r;
+}
+
+TEST(KelvinHelmholtz, FastestModeAlongTheFlowGrowsAtTheESKHIRate) {
+    // Two drifts: each fastest mode against its cold-fluid rate, and their ratio against
+    // (γ(0.5)/γ(0.7))^{3/2} = 0.749 (the γ0^{-1} an earlier test assumed gives 0.825, 10 % higher).
+    // Measured (CPU, 4 ppc): −3.1 % at β0 0.5, −8.6 % at 0.7 (its slabs are 1.7/k wide, so the two
+    // shear layers' modes overlap), the ratio −5.6 %. At β0 ≤ 0.3 the surface mode, β0 c/(0.6 ω_p)
+    // deep, spans too few 0.1 c/ω_p cells and grows slower (−9 % at 0.3, half at 0.2).
+    EskhiRun mid = eskhi_run(0.5, large() ? 96 : 48, large() ? 16 : 4, large() ? 700 : 500);
+    EskhiRun fast = eskhi_run(0.7, large() ? 128 : 64, large() ? 16 : 4, large() ? 1000 : 800);
+    EXPECT_NEAR(mid.measured / mid.expected, 1.0, 0.2);
+    EXPECT_NEAR(fast.measured / fast.expected, 1.0, 0.2);
+    const double ratio = fast.measured / mid.measured, theory = fast.expected / mid.expected;
+    std::printf("ESKHI: Gamma(0.7) / Gamma(0.5) = %.4f, cold fluid %.4f\n", ratio, theory);
+    EXPECT_NEAR(ratio / theory, 1.0, 0.08);
 }
 
 TEST(Thermal, TotalEnergyIsConservedOver1000Steps) {

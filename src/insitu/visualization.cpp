@@ -339,9 +339,12 @@ private:
             // part with nothing and skips the frame below with the others.
             std::vector<ResolvedRange> resolved =
                 resolve_ranges(scene, options, mpi_range_reduction(comm_, *renderer_, scene, &problem));
-            for (size_t s = 0; s < resolved.size(); ++s)
-                if (std::isfinite(resolved[s].min) && std::isfinite(resolved[s].max))
-                    ranges.push_back(source_range(scene.sources[s], resolved[s]));
+            for (size_t s = 0; s < resolved.size(); ++s) {
+                if (!std::isfinite(resolved[s].min) || !std::isfinite(resolved[s].max)) continue;
+                ranges.push_back(source_range(scene.sources[s], resolved[s]));
+                if (resolved[s].max > resolved[s].min)
+                    ranges.back().histogram = shown_histogram(scene, int(s), resolved[s], problem);
+            }
         }
         ResidentImage mine;
         if (!failed) {
@@ -456,6 +459,19 @@ private:
         renderer_->set_field(name, view);
         bound_.insert(name);
         units_[name] = {f.unit_si, f.unit};
+    }
+
+    // The cells of all ranks within a source's range, in the bins the transfer-function editor shows
+    // under its curve (collective: every rank calls it for the same sources).
+    std::vector<uint64_t> shown_histogram(const Scene& scene, int source, const ResolvedRange& range, std::string& problem) {
+        std::vector<unsigned long long> counts(size_t(kShownHistogramBins), 0);
+        try {
+            counts = renderer_->local_value_histogram(scene, source, range.min, range.max, kShownHistogramBins);
+        } catch (const std::exception& e) {
+            if (problem.empty()) problem = e.what();
+        }
+        MPI_Allreduce(MPI_IN_PLACE, counts.data(), int(counts.size()), MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
+        return {counts.begin(), counts.end()};
     }
 
     // The range a source was normalised with, in SI where its expression keeps the unit.

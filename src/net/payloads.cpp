@@ -212,13 +212,15 @@ json to_json(const StreamSettings& s) { return {{"format", s.format}, {"quality"
 
 json ranges_to_json(const std::vector<SourceRange>& ranges) {
     json a = json::array();
-    for (const SourceRange& r : ranges)
+    for (const SourceRange& r : ranges) {
         a.push_back({{"source", r.source},
                      {"min", r.min},
                      {"max", r.max},
                      {"unit", r.unit},
                      {"mode", range_mode_name(r.mode)},
                      {"unit_si", r.unit_si}});
+        if (!r.histogram.empty()) a.back()["histogram"] = r.histogram;
+    }
     return a;
 }
 
@@ -423,7 +425,7 @@ ImageHeader image_header_from_json(const json& j) {
         const std::string rw = what + " ranges";
         if (!a.is_array() || a.size() > 2) throw ProtocolError(rw + ": must be an array of at most 2 sources");
         for (const json& r : a) {
-            only_keys(r, {"source", "min", "max", "unit", "mode", "unit_si"}, rw);
+            only_keys(r, {"source", "min", "max", "unit", "mode", "unit_si", "histogram"}, rw);
             SourceRange range;
             if (!r.contains("source") || !r["source"].is_string() || r["source"].get<std::string>().empty() ||
                 r["source"].get<std::string>().size() > kMaxNameBytes)
@@ -452,6 +454,16 @@ ImageHeader image_header_from_json(const json& j) {
             if (r.contains("unit_si")) {
                 range.unit_si = finite_key(r, "unit_si", rw);
                 if (!(range.unit_si > 0)) throw ProtocolError(rw + ": \"unit_si\" must be positive");
+            }
+            if (r.contains("histogram")) {
+                const json& bins = r["histogram"];
+                if (!bins.is_array() || bins.size() > kMaxHistogramBins)
+                    throw ProtocolError(rw + ": \"histogram\" must be an array of at most " + std::to_string(kMaxHistogramBins) + " counts");
+                for (const json& count : bins) {
+                    if (!count.is_number_unsigned() && !(count.is_number_integer() && count.get<int64_t>() >= 0))
+                        throw ProtocolError(rw + ": \"histogram\" must hold non-negative integers");
+                    range.histogram.push_back(count.get<uint64_t>());
+                }
             }
             h.ranges.push_back(std::move(range));
         }

@@ -59,7 +59,9 @@ struct SourceRange {
     std::string unit;
     RangeMode mode = RangeMode::automatic;  // how the range was chosen ("mode")
     double unit_si = 1;                     // min and max are the data's values times this ("unit_si")
+    std::vector<uint64_t> histogram;        // cells in [min, max] by equal bins ("histogram"; may be empty)
 };
+constexpr size_t kMaxHistogramBins = 256;
 constexpr size_t kMaxUnitBytes = 16;
 
 // Authenticate (sim -> server, before VisName): the run this connection belongs to (random, made

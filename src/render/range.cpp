@@ -9,23 +9,47 @@
 
 namespace iris {
 
-void key_histogram_cells(Backend backend, const FieldView& field, const Expression& expression, Brick brick,
-                         uint32_t prefix, int shift, unsigned long long* counts) {
-    detail::fill_zero(backend, counts, (size_t(kKeyBins) + 2) * sizeof(unsigned long long));
+namespace {
+
+// Where a value is counted: a bin in [0, entries), or -1 for not at all. NaN is never counted.
+struct KeyBin {
+    uint32_t prefix;
+    int shift;
+    IRIS_CPU_GPU int operator()(float v) const {
+        const uint64_t key = ordered_key(v);
+        const uint64_t high = key >> (shift + 8);
+        return high < prefix ? kKeyBins : high > prefix ? kKeyBins + 1 : int((key >> shift) & 0xffu);
+    }
+};
+
+struct ValueBin {
+    float low, high, scale;
+    int bins;
+    IRIS_CPU_GPU int operator()(float v) const {
+        if (!(v >= low && v <= high)) return -1;
+        const float t = (v - low) * scale;
+        return t >= float(bins) ? bins - 1 : (t > 0 ? int(t) : 0);
+    }
+};
+
+// The interior cells [brick.lo, brick.hi) of `field` through `expression`, counted into `entries`
+// counters in backend memory (zeroed here). One thread per row of x cells. Neighbouring cells mostly
+// fall into one bin (a smooth field, or the zeros of vacuum), so a row counts runs and adds each run
+// once: one atomic per run, not per cell.
+template <typename Bin>
+void count_cells(Backend backend, const char* what, const FieldView& field, const Expression& expression, Brick brick,
+                 int entries, unsigned long long* counts, Bin bin) {
+    detail::fill_zero(backend, counts, size_t(entries) * sizeof(unsigned long long));
     const int ny = brick.hi.y - brick.lo.y, nz = brick.hi.z - brick.lo.z;
     if (ny <= 0 || nz <= 0 || brick.hi.x <= brick.lo.x) return;
-    // One thread per row of x cells. Neighbouring cells mostly fall into one bin (a smooth field, or
-    // the zeros of vacuum), so a row counts runs and adds each run once: one atomic per run, not per cell.
-    parallel_for(backend, "key_histogram_cells", (long long)ny * nz, [=] IRIS_CPU_GPU(long long row) {
+    parallel_for(backend, what, (long long)ny * nz, [=] IRIS_CPU_GPU(long long row) {
         const int j = brick.lo.y + int(row % ny), k = brick.lo.z + int(row / ny);
         int run_bin = -1;
         unsigned long long run = 0;
         for (int i = brick.lo.x; i < brick.hi.x; ++i) {
             const float v = field_value(field, expression, i, j, k);
-            if (!(v == v)) continue;  // NaN
-            const uint64_t key = ordered_key(v);
-            const uint64_t high = key >> (shift + 8);
-            const int b = high < prefix ? kKeyBins : high > prefix ? kKeyBins + 1 : int((key >> shift) & 0xffu);
+            const int b = v == v ? bin(v) : -1;
+            if (b < 0) continue;
             if (b != run_bin) {
                 if (run) atomic_add(counts + run_bin, run);
                 run_bin = b;
@@ -35,6 +59,19 @@ void key_histogram_cells(Backend backend, const FieldView& field, const Expressi
         }
         if (run) atomic_add(counts + run_bin, run);
     });
+}
+
+}  // namespace
+
+void key_histogram_cells(Backend backend, const FieldView& field, const Expression& expression, Brick brick,
+                         uint32_t prefix, int shift, unsigned long long* counts) {
+    count_cells(backend, "key_histogram_cells", field, expression, brick, kKeyBins + 2, counts, KeyBin{prefix, shift});
+}
+
+void value_histogram_cells(Backend backend, const FieldView& field, const Expression& expression, Brick brick, float low,
+                           float high, int bins, unsigned long long* counts) {
+    const float scale = high > low ? float(bins) / (high - low) : 0.0f;
+    count_cells(backend, "value_histogram_cells", field, expression, brick, bins, counts, ValueBin{low, high, scale, bins});
 }
 
 namespace {

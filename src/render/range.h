@@ -75,4 +75,11 @@ std::vector<ResolvedRange> resolve_ranges(const Scene& scene, RenderOptions& opt
 void key_histogram_cells(Backend backend, const FieldView& field, const Expression& expression, Brick brick,
                          uint32_t prefix, int shift, unsigned long long* counts);
 
+// The histogram shown under a transfer function: the interior cells whose value lies in [low, high],
+// in `bins` equal bins (a value equal to high in the last), into `counts` (bins entries in backend
+// memory, zeroed here); cells outside the range and NaN are not counted.
+constexpr int kShownHistogramBins = 64;
+void value_histogram_cells(Backend backend, const FieldView& field, const Expression& expression, Brick brick, float low,
+                           float high, int bins, unsigned long long* counts);
+
 }  // namespace iris

@@ -365,6 +365,17 @@ std::vector<unsigned long long> Renderer::key_histogram(const Prepared& prepared
     return counts;
 }
 
+std::vector<unsigned long long> Renderer::local_value_histogram(const Scene& scene, int source, float low, float high, int bins) {
+    if (bins < 1 || bins > 4096) throw Error("value histogram: bins must be in [1, 4096]");
+    if (!(std::isfinite(low) && std::isfinite(high) && low <= high)) throw Error("value histogram: [low, high] must be finite and ordered");
+    const Prepared& prepared = prepare(scene, source);
+    if (histogram_.size() < size_t(bins) || histogram_.backend() != backend_) histogram_ = Buffer<unsigned long long>(backend_, size_t(bins));
+    value_histogram_cells(backend_, prepared.field, prepared.expression, brick_, low, high, bins, histogram_.data());
+    std::vector<unsigned long long> counts(static_cast<size_t>(bins));
+    histogram_.download(counts.data(), counts.size());
+    return counts;
+}
+
 std::vector<unsigned long long> Renderer::local_key_histogram(const Scene& scene, int source, uint32_t prefix, int shift) {
     return key_histogram(prepare(scene, source), prefix, shift);
 }

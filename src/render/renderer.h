@@ -73,6 +73,8 @@ public:
     // The brick's key histogram of a scene source (render/range.h): its interior cells by the 8 bits
     // of their value's ordered key at `shift`, among those whose higher bits are `prefix`.
     std::vector<unsigned long long> local_key_histogram(const Scene& scene, int source, uint32_t prefix, int shift);
+    // The brick's cells of a scene source with values in [low, high], in `bins` equal bins (render/range.h).
+    std::vector<unsigned long long> local_value_histogram(const Scene& scene, int source, float low, float high, int bins);
     // Which sampling a source would use ("direct", "derived", "texture") for this scene.
     std::string sampling_used(const Scene& scene, int source);
     const RenderTimings& timings() const { return timings_; }

@@ -176,7 +176,7 @@ void HttpSession::on_read(beast::error_code ec) {
                                    "iris-server --allowed-origin http://NAME:PORT serves it"));
     const bool upgrading = websocket::is_upgrade(request) && path_of(request.target()) == "/ws";
     // The token a request shows: in the WebSocket URL, or as a bearer (iris-client, scripts).
-    std::string token = upgrading ? query_value(request.target(), "token") : "";
+    std::string token = upgrading || path_of(request.target()) == "/api/frame" ? query_value(request.target(), "token") : "";
     if (token.empty()) token = bearer_token(request[http::field::authorization]);
     const bool with_token = !token.empty() && net::same_secret(token, settings.token);
     if (!token.empty() && !with_token) return respond(refusal(http::status::forbidden, request, "wrong token"));
@@ -190,10 +190,33 @@ void HttpSession::on_read(beast::error_code ec) {
     }
     if (with_token) peer_slot_.reset();  // a client with the token no longer counts against its address
     if (upgrading) return upgrade(std::move(request), with_token);
-    respond(answer(request));
+    respond(answer(request, with_token));
 }
 
-http::response<http::string_body> HttpSession::answer(const http::request<http::string_body>& request) {
+// GET /api/frame?sim=NAME: the latest streamed picture of a simulation, for the gallery. It shows
+// what a watcher's WebSocket would, so it asks what a watcher is asked: the token where only
+// clients with it are admitted.
+http::response<http::string_body> HttpSession::picture(const http::request<http::string_body>& request, bool with_token) {
+    if (context_.settings.viewers == ViewerAccess::token && !with_token)
+        return refusal(http::status::forbidden, request, "this server admits only clients with the token");
+    const std::string name = query_value(request.target(), "sim");
+    std::shared_ptr<Simulation> simulation = context_.registry.find(name);
+    if (!simulation) return plain(http::status::not_found, request, "no simulation named '" + name + "' is connected");
+    Simulation::Picture p = simulation->latest_picture();
+    if (!p.frame) return plain(http::status::not_found, request, "no picture of '" + name + "' yet");
+    http::response<http::string_body> r{http::status::ok, request.version()};
+    decorate(r, request);
+    r.set(http::field::content_type, p.format == "png" ? "image/png" : "image/jpeg");
+    r.set(http::field::cache_control, "no-store");
+    r.set("X-Iris-Step", std::to_string(p.step));
+    r.keep_alive(request.keep_alive());
+    r.body().assign(reinterpret_cast<const char*>(p.frame->data()) + p.offset, p.frame->size() - p.offset);
+    r.prepare_payload();
+    if (request.method() == http::verb::head) r.body().clear();
+    return r;
+}
+
+http::response<http::string_body> HttpSession::answer(const http::request<http::string_body>& request, bool with_token) {
     std::string_view path = path_of(request.target());
     if (request.method() != http::verb::get && request.method() != http::verb::head)
         return plain(http::status::not_found, request, "not found");
@@ -209,6 +232,7 @@ http::response<http::string_body> HttpSession::answer(const http::request<http::
         r.prepare_payload();
         return r;
     }
+    if (path == "/api/frame") return picture(request, with_token);
     if (path == "/ws") return plain(http::status::bad_request, request, "/ws takes a WebSocket upgrade");
     std::optional<std::filesystem::path> file = web_file(context_.settings.web_dir, path);
     if (!file) return plain(http::status::not_found, request, "not found");

@@ -63,7 +63,8 @@ private:
     void read();
     void on_read(beast::error_code ec);
     void upgrade(http::request<http::string_body> request, bool with_token);
-    http::response<http::string_body> answer(const http::request<http::string_body>& request);
+    http::response<http::string_body> answer(const http::request<http::string_body>& request, bool with_token);
+    http::response<http::string_body> picture(const http::request<http::string_body>& request, bool with_token);
     void respond(http::response<http::string_body> response);
 
     std::shared_ptr<void> slot_;       // under the HTTP port's connection limit; passed on to a viewer

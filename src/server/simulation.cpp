@@ -352,6 +352,10 @@ void Simulation::on_frame(const net::Message& m) {
         return;
     }
     latest_frame_ = frame;
+    {
+        std::lock_guard lock(summary_mutex_);
+        picture_ = {frame, 4 + text.size(), view.header.format, view.header.step};
+    }
     for (auto& weak : viewers_)
         if (auto viewer = weak.lock()) viewer->send_frame(frame, false);
 }
@@ -420,6 +424,7 @@ void Simulation::finish(const std::string& why) {
     socket_.close(ec);
     if (!reading_) release_buffers();  // else once the read, cancelled by the close, returns
     std::lock_guard lock(summary_mutex_);
+    picture_ = Picture{};
     summary_.state = lost ? "lost" : "finished";
     summary_.viewers = 0;
 }
@@ -497,6 +502,11 @@ void Simulation::update_summary() {
     else summary_.state = have_state_ && state_.finished ? "finished" : (have_state_ && state_.paused ? "paused" : "running");
     summary_.viewers = viewers_.size();
     summary_.sources = sources_;
+}
+
+Simulation::Picture Simulation::latest_picture() const {
+    std::lock_guard lock(summary_mutex_);
+    return picture_;
 }
 
 SimulationSummary Simulation::summary() const {

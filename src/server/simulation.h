@@ -70,6 +70,15 @@ public:
     void set_quality(std::shared_ptr<Viewer> viewer, int quality, bool adaptive);
 
     SimulationSummary summary() const;
+    // The latest streamed frame's encoded picture (for the gallery's thumbnails), any thread; none
+    // before the first frame and after the end.
+    struct Picture {
+        Bytes frame;         // the WebSocket form: header length, header, then the image
+        size_t offset = 0;   // where the image starts in it
+        std::string format;  // "jpeg" or "png"
+        uint64_t step = 0;
+    };
+    Picture latest_picture() const;
 
     static constexpr size_t kMaxQueuedBytes = 16u << 20;  // to the simulation, before refusing steering
     static constexpr size_t kMaxSources = 64;             // of at most net::kMaxSourceBytes each
@@ -158,6 +167,7 @@ private:
 
     mutable std::mutex summary_mutex_;
     SimulationSummary summary_;
+    Picture picture_;  // under summary_mutex_
 };
 
 }  // namespace iris::server

@@ -187,6 +187,7 @@ TEST(Payloads, ImageRangesSayHowTheyWereChosen) {
     e.unit = "V/m";
     e.mode = iris::RangeMode::percentile;
     e.unit_si = 3.2e12;
+    e.histogram = {5, 0, 17, 1ull << 40};
     SourceRange rho;
     rho.source = "rho";
     rho.mode = iris::RangeMode::fixed;
@@ -199,6 +200,9 @@ TEST(Payloads, ImageRangesSayHowTheyWereChosen) {
     EXPECT_EQ(view.header.ranges[1].mode, iris::RangeMode::fixed);
     EXPECT_EQ(view.header.ranges[1].unit_si, 1.0);
     EXPECT_EQ(view.header_json["ranges"][0]["mode"], "percentile");
+    EXPECT_EQ(view.header.ranges[0].histogram, e.histogram);
+    EXPECT_TRUE(view.header.ranges[1].histogram.empty());
+    EXPECT_FALSE(view.header_json["ranges"][1].contains("histogram"));  // none is sent when empty
     // Older frames without the two keys: "auto", 1.
     json old = view.header_json;
     old["ranges"][0].erase("mode");
@@ -211,6 +215,14 @@ TEST(Payloads, ImageRangesSayHowTheyWereChosen) {
         j["ranges"][0]["mode"] = bad;
         EXPECT_THROW(decode_image(make_image(j, view.bytes)), ProtocolError) << bad.dump();
     }
+    for (json bad : {json(-1), json(1.5), json("3"), json::array({1, 2})}) {
+        json j = view.header_json;
+        j["ranges"][0]["histogram"][1] = bad;
+        EXPECT_THROW(decode_image(make_image(j, view.bytes)), ProtocolError) << bad.dump();
+    }
+    json long_histogram = view.header_json;
+    long_histogram["ranges"][0]["histogram"] = json(std::vector<int>(257, 1));
+    EXPECT_THROW(decode_image(make_image(long_histogram, view.bytes)), ProtocolError);
     for (json bad : {json(0), json(-1.0), json("1")}) {
         json j = view.header_json;
         j["ranges"][0]["unit_si"] = bad;

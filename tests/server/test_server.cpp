@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "net/framing.h"
+#include "net/image_codec.h"
 #include "server_fixture.h"
 #include "socket_peer.h"
 #include "test_simulation.h"
@@ -162,6 +163,50 @@ TEST_F(Server, ViewersTokenModeRefusesWatchers) {
         std::printf("refused: %s\n", e.what());
     }
     EXPECT_NO_THROW(viewer("private"));
+}
+
+TEST_F(Server, ServesTheLatestPictureForTheGallery) {
+    int status = 0;
+    server::http_get("127.0.0.1", server->http_port(), "/api/frame?sim=nobody", &status);
+    EXPECT_EQ(status, 404);
+    TestSimulation sim(server->sim_port(), "gallery-sim");
+    ASSERT_TRUE(eventually([&] { return listed("gallery-sim"); }));
+    auto v = viewer("gallery-sim");
+    auto frame = v->receive_frame(kPatience);
+    ASSERT_TRUE(frame);
+    // The picture a watcher would see: a JPEG of the stream's size (the name percent-encoded).
+    std::string picture;
+    ASSERT_TRUE(eventually([&] {
+        picture = server::http_get("127.0.0.1", server->http_port(), "/api/frame?sim=gallery%2Dsim", &status);
+        return status == 200;
+    }));
+    ASSERT_GT(picture.size(), 3u);
+    EXPECT_EQ(uint8_t(picture[0]), 0xFF);  // JPEG's SOI
+    EXPECT_EQ(uint8_t(picture[1]), 0xD8);
+    EXPECT_EQ(net::encoded_image_problem(std::span(reinterpret_cast<const uint8_t*>(picture.data()), picture.size()), "jpeg",
+                                         frame->header.width, frame->header.height, net::FrameCheck::decode),
+              "");
+}
+
+TEST_F(Server, PictureNeedsTheTokenWhereWatchersDo) {
+    server::Settings s = test_settings();
+    s.viewers = server::ViewerAccess::token;
+    start(s);
+    TestSimulation sim(server->sim_port(), "private");
+    ASSERT_TRUE(eventually([&] { return listed("private"); }));
+    auto v = viewer("private");
+    ASSERT_TRUE(v->receive_frame(kPatience));
+    int status = 0;
+    server::http_get("127.0.0.1", server->http_port(), "/api/frame?sim=private", &status);
+    EXPECT_EQ(status, 403);
+    server::http_get("127.0.0.1", server->http_port(), "/api/frame?sim=private&token=wrong", &status);
+    EXPECT_EQ(status, 403);
+    EXPECT_TRUE(eventually([&] {
+        server::http_get("127.0.0.1", server->http_port(), "/api/frame?sim=private", &status, "secret");
+        return status == 200;
+    }));
+    server::http_get("127.0.0.1", server->http_port(), "/api/frame?sim=private&token=secret", &status);
+    EXPECT_EQ(status, 200);
 }
 
 TEST_F(Server, FinishedSimulationStaysListedAndViewersAreTold) {

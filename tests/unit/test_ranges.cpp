@@ -79,6 +79,21 @@ TEST(Ranges, KeyHistogramCountsEveryInteriorCellOnce) {
     EXPECT_THROW(volume.renderer->local_key_histogram(scene, 0, 0, 12), Error);
 }
 
+TEST(Ranges, ValueHistogramCountsTheCellsWithinTheRange) {
+    std::vector<float> v = field_with_hot_cells(3);
+    v[7] = NAN;
+    Volume volume(backend(), kGrid);
+    volume.add("f", v);
+    Scene scene = scene_with(R"({"name": "f"})", 8, 8);
+    std::vector<unsigned long long> h = volume.renderer->local_value_histogram(scene, 0, 0.5f, 4.5f, 8);
+    std::vector<unsigned long long> want(8, 0);
+    for (float x : v)
+        if (x >= 0.5f && x <= 4.5f) ++want[size_t(std::min(7, int((x - 0.5f) * (8 / 4.0f))))];
+    EXPECT_EQ(h, want);  // the hot cells, the rest outside [0.5, 4.5] and the NaN uncounted
+    EXPECT_THROW(volume.renderer->local_value_histogram(scene, 0, 2, 1, 8), Error);
+    EXPECT_THROW(volume.renderer->local_value_histogram(scene, 0, 0, 1, 0), Error);
+}
+
 TEST(Ranges, PercentilesMatchTheSortedValuesAndIgnoreHotCells) {
     std::vector<float> v = field_with_hot_cells(2);
     Volume volume(backend(), kGrid);

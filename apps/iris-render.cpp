@@ -1,9 +1,10 @@
-// iris-render: offline rendering of raw volumes (shared/spec/SPEC.md §6).
+// iris-render: offline rendering of raw volumes and openPMD meshes (docs/RENDERING.md).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "composite/serial.h"
 #include "core/error.h"
 #include "core/scene.h"
+#include "io/openpmd.h"
 #include "io/synthetic.h"
 #include "io/volume_io.h"
 
@@ -21,7 +23,8 @@ using namespace iris;
 
 namespace {
 
-const char* kUsage = R"(usage: iris-render (--volume NAME=FILE.raw ... --dims NX NY NZ | --example wake|blobs [--dims NX NY NZ])
+const char* kUsage = R"(usage: iris-render (--volume NAME=FILE.raw ... --dims NX NY NZ | --example wake|blobs [--dims NX NY NZ] |
+                    --openpmd FILE.h5)
                    --scene SCENE.json --out IMAGE.pfm|IMAGE.png
                    [--spacing DX DY DZ] [--origin X Y Z] [--decomposition PX PY PZ]
                    [--compositor direct-send|binary-swap|radix-k|auto] [--radix-k K]
@@ -32,12 +35,17 @@ PX*PY*PZ = P every rank reads only its brick and guards, renders it, and the com
 rank 0 (radix-k's k: --radix-k, default 4). Without mpirun, a decomposition renders the bricks one
 after another, each from its own part of the files, and blends them.
 --example makes a built-in volume (wake: fields E, J, density; blobs: density).
+--openpmd reads the mesh records the scene's sources name (e.g. "B" with expression "length") from an
+openPMD file of one iteration, in SI (values times unitSI); the grid's cells, spacing and offset come
+from the file.
 --backend defaults to cuda when a GPU is present. --preview F renders at 1/F resolution and F x step.
 --timings prints one JSON line of phase times (milliseconds).)";
 
 struct Options {
     std::vector<std::pair<std::string, std::string>> volumes;
     std::string example;
+    std::string openpmd;  // an openPMD file: its records as the volumes, its grid as the grid
+    bool grid_given = false;  // --spacing or --origin
     Int3 dims{0, 0, 0};
     bool dims_given = false;
     Vec3 spacing{1, 1, 1}, origin{0, 0, 0};
@@ -67,6 +75,11 @@ int parse_integer(const std::string& flag, const char* text, int min) {
     return int(v);
 }
 
+void check_decomposition(const Options& o) {
+    for (int a = 0; a < 3; ++a)
+        if (o.decomposition[a] > o.dims[a]) throw Error("--decomposition: more bricks than cells along an axis");
+}
+
 Options parse_options(int argc, char** argv) {
     Options o;
     auto need = [&](int i, int count, const std::string& flag) {
@@ -84,6 +97,9 @@ Options parse_options(int argc, char** argv) {
             if (eq == std::string::npos || eq == 0 || eq + 1 == v.size())
                 throw Error("--volume: expected NAME=FILE.raw, got '" + v + "'");
             o.volumes.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+        } else if (flag == "--openpmd") {
+            need(i, 1, flag);
+            o.openpmd = argv[++i];
         } else if (flag == "--example") {
             need(i, 1, flag);
             o.example = argv[++i];
@@ -102,6 +118,7 @@ Options parse_options(int argc, char** argv) {
             need(i, 3, flag);
             Vec3 v;
             for (int a = 0; a < 3; ++a) v[a] = parse_number(flag, argv[++i]);
+            o.grid_given = true;
             if (flag == "--spacing") {
                 if (!(v.x > 0 && v.y > 0 && v.z > 0)) throw Error("--spacing: values must be positive");
                 o.spacing = v;
@@ -138,8 +155,12 @@ Options parse_options(int argc, char** argv) {
             throw Error("unknown option '" + flag + "' (see --help)");
         }
     }
-    if (o.volumes.empty() && o.example.empty()) throw Error("no volume: give --volume NAME=FILE.raw or --example");
-    if (!o.volumes.empty() && !o.example.empty()) throw Error("--volume and --example exclude each other");
+    if (o.volumes.empty() && o.example.empty() && o.openpmd.empty())
+        throw Error("no volume: give --volume NAME=FILE.raw, --example or --openpmd FILE.h5");
+    if (int(!o.volumes.empty()) + int(!o.example.empty()) + int(!o.openpmd.empty()) > 1)
+        throw Error("--volume, --example and --openpmd exclude each other");
+    if (!o.openpmd.empty() && (o.dims_given || o.grid_given))
+        throw Error("--openpmd: the grid (--dims, --spacing, --origin) comes from the file");
     if (!o.volumes.empty() && !o.dims_given) throw Error("--dims NX NY NZ is required with --volume");
     if (!o.dims_given) o.dims = {64, 128, 64};
     if (o.scene_path.empty()) throw Error("--scene SCENE.json is required");
@@ -148,9 +169,49 @@ Options parse_options(int argc, char** argv) {
         return o.out_path.size() >= s.size() && o.out_path.compare(o.out_path.size() - s.size(), s.size(), s) == 0;
     };
     if (!ends_with(".pfm") && !ends_with(".png")) throw Error("--out: '" + o.out_path + "' must end in .pfm or .png");
-    for (int a = 0; a < 3; ++a)
-        if (o.decomposition[a] > o.dims[a]) throw Error("--decomposition: more bricks than cells along an axis");
+    if (o.openpmd.empty()) check_decomposition(o);
     return o;
+}
+
+// The records of an openPMD file that the scene's sources name, all on one grid; the grid goes into
+// the options. Every rank reads them whole (a brick's hyperslab alone is still to do).
+std::map<std::string, OpenPMDMeshData> read_openpmd_sources(Options& o, const Scene& scene) {
+    std::map<std::string, OpenPMDMeshData> records;
+    for (const SourceSpec& s : scene.sources) {
+        if (records.count(s.name)) continue;
+        OpenPMDMeshData mesh = read_openpmd_mesh(o.openpmd, s.name);
+        if (!records.empty()) {
+            const Int3 c = records.begin()->second.cells;
+            if (mesh.cells.x != c.x || mesh.cells.y != c.y || mesh.cells.z != c.z)
+                throw Error(o.openpmd + ": records '" + records.begin()->first + "' and '" + s.name + "' have different grids");
+        }
+        records.emplace(s.name, std::move(mesh));
+    }
+    if (records.empty()) throw Error(o.scene_path + ": --openpmd needs the scene to name a record in \"sources\"");
+    const OpenPMDMeshData& first = records.begin()->second;
+    const std::array<double, 3> spacing = xyz_order(first, first.grid_spacing), offset = xyz_order(first, first.grid_global_offset);
+    o.dims = first.cells;
+    for (int a = 0; a < 3; ++a) {
+        o.spacing[a] = float(spacing[size_t(a)] * first.grid_unit_si);
+        o.origin[a] = float(offset[size_t(a)] * first.grid_unit_si);
+        if (!(o.spacing[a] > 0)) throw Error(o.openpmd + ": gridSpacing must be positive");
+    }
+    check_decomposition(o);
+    return records;
+}
+
+// Cells [lo, lo + extent) of a record, in SI, its components interleaved (as a raw 3-vector file).
+BrickField openpmd_region(const std::string& name, const OpenPMDMeshData& mesh, Int3 lo, Int3 extent) {
+    BrickField f{name, int(mesh.components.size()), {}};
+    f.values.resize(size_t(extent.x) * extent.y * extent.z * size_t(f.components));
+    size_t n = 0;
+    for (int k = lo.z; k < lo.z + extent.z; ++k)
+        for (int j = lo.y; j < lo.y + extent.y; ++j)
+            for (int i = lo.x; i < lo.x + extent.x; ++i) {
+                const size_t cell = size_t(i) + size_t(mesh.cells.x) * (size_t(j) + size_t(mesh.cells.y) * size_t(k));
+                for (const OpenPMDComponent& c : mesh.components) f.values[n++] = float(c.values[cell] * c.unit_si);
+            }
+    return f;
 }
 
 std::string read_text(const std::string& path) {
@@ -197,6 +258,7 @@ int run(int argc, char** argv) {
     MPI_Comm_size(comm, &size);
     Options o;
     Scene scene;
+    std::map<std::string, OpenPMDMeshData> records;
     Backend backend = Backend::cpu;
     // Every rank parses the same arguments; only rank 0 speaks for them.
     collectively(comm, [&] {
@@ -215,6 +277,7 @@ int run(int argc, char** argv) {
                         std::to_string(size) + " ranks run");
         // Every file's size once up front, so a bad file is named before any work.
         for (auto& [name, path] : o.volumes) read_raw_region(path, o.dims, {0, 0, 0}, {1, 1, 1});
+        if (!o.openpmd.empty()) records = read_openpmd_sources(o, scene);
     });
 
     if (o.help) {
@@ -239,6 +302,7 @@ int run(int argc, char** argv) {
             RawVolume v = read_raw_region(path, o.dims, lo, extent);
             fields.push_back({name, v.components, std::move(v.values)});
         }
+        for (auto& [name, mesh] : records) fields.push_back(openpmd_region(name, mesh, lo, extent));
         return fields;
     };
     RenderOptions options;

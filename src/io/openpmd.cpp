@@ -732,6 +732,15 @@ bool is_word(const std::string& name) {
 
 }  // namespace
 
+std::array<double, 3> xyz_order(const OpenPMDMeshData& mesh, const std::vector<double>& stored) {
+    std::array<double, 3> out{0, 0, 0};
+    for (size_t n = 0; n < 3 && n < stored.size() && n < mesh.axis_labels.size(); ++n) {
+        const std::string& label = mesh.axis_labels[n];
+        if (label == "x" || label == "y" || label == "z") out[size_t(label[0] - 'x')] = stored[n];
+    }
+    return out;
+}
+
 OpenPMDMeshData read_openpmd_mesh(const std::string& path, const std::string& name) {
     quiet_hdf5();
     Reader read{path};
@@ -810,50 +819,85 @@ OpenPMDMeshData read_openpmd_mesh(const std::string& path, const std::string& na
     out.field_smoothing = read.string(record, where, "fieldSmoothing", ed_pic);
     if (out.geometry != "cartesian") read.fail(where + "geometry '" + out.geometry + "' is not cartesian");
     if (out.data_order != "C") read.fail(where + "dataOrder '" + out.data_order + "' is not C");
-    if (out.axis_labels != std::vector<std::string>{"z", "y", "x"})
-        read.fail(where + "axisLabels are not (z, y, x): only 3D x-fastest meshes are read");
+    // C order with axisLabels (z, y, x) is Iris's x fastest as it is; (x, y, z) (openPMD-api's
+    // default) has z fastest and is turned around on reading.
+    const bool z_fastest = out.axis_labels == std::vector<std::string>{"x", "y", "z"};
+    if (!z_fastest && out.axis_labels != std::vector<std::string>{"z", "y", "x"})
+        read.fail(where + "axisLabels are neither (z, y, x) nor (x, y, z): only 3D cartesian meshes are read");
+    auto cells_of = [&](const hsize_t shape[3]) {
+        return z_fastest ? Int3{int(shape[0]), int(shape[1]), int(shape[2])} : Int3{int(shape[2]), int(shape[1]), int(shape[0])};
+    };
 
-    bool scalar = kind == H5I_DATASET;
+    // A record component is a dataset, or a constant: a group (or, for a scalar record, the record
+    // itself) with the attributes "value" and "shape" and no data.
+    const bool scalar = kind == H5I_DATASET || H5Aexists(record, "value") > 0;
     for (int c = 0; c < (scalar ? 1 : 3); ++c) {
         OpenPMDComponent component;
         component.name = scalar ? "" : kComponentNames[c];
         std::string at = scalar ? where : where + component.name + "/";
-        Id dataset;
+        Id object;
         if (scalar) {
-            dataset = Id(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose);
+            object = Id(H5Oopen(group, name.c_str(), H5P_DEFAULT), H5Oclose);
         } else {
             if (H5Lexists(record, component.name.c_str(), H5P_DEFAULT) <= 0) read.fail(at + ": component missing");
-            dataset = Id(H5Dopen2(record, component.name.c_str(), H5P_DEFAULT), H5Dclose);
+            object = Id(H5Oopen(record, component.name.c_str(), H5P_DEFAULT), H5Oclose);
         }
-        if (!dataset.valid()) read.fail(at + ": not a dataset");
-        component.unit_si = read.number(dataset, at, "unitSI");
-        component.position = read.numbers(dataset, at, "position", 3);
-
-        Id type(H5Dget_type(dataset), H5Tclose);
-        if (!type.valid() || H5Tget_class(type) != H5T_FLOAT) read.fail(at + ": values are not floating point");
-        Id space(H5Dget_space(dataset), H5Sclose);
+        if (!object.valid()) read.fail(at + ": " + hdf5_reason());
+        component.unit_si = read.number(object, at, "unitSI");
+        component.position = read.numbers(object, at, "position", 3);
         hsize_t shape[3] = {0, 0, 0};
-        if (!space.valid() || H5Sget_simple_extent_type(space) != H5S_SIMPLE || H5Sget_simple_extent_ndims(space) != 3)
-            read.fail(at + ": not a 3D dataset");
-        H5Sget_simple_extent_dims(space, shape, nullptr);
-        for (hsize_t s : shape)
-            if (s < 1 || s > hsize_t(std::numeric_limits<int>::max())) read.fail(at + ": bad dimensions");
-        Int3 cells{int(shape[2]), int(shape[1]), int(shape[0])};
+        const bool constant = H5Iget_type(object) == H5I_GROUP;
+        if (constant) {
+            const double value = read.number(object, at, "value");
+            std::vector<double> dims = read.numbers(object, at, "shape", 3);
+            for (int a = 0; a < 3; ++a) {
+                if (!(dims[size_t(a)] >= 1 && dims[size_t(a)] <= double(std::numeric_limits<int>::max())))
+                    read.fail(at + "shape: bad dimensions");
+                shape[a] = hsize_t(dims[size_t(a)]);
+            }
+            // Nothing in the file backs a constant's size: no more cells than a dataset component
+            // has, or 2^27 (512 MiB of floats) for a record of constants alone.
+            const double count = double(shape[0]) * double(shape[1]) * double(shape[2]);
+            const double most = out.components.empty() ? double(1 << 27) : double(out.cells.x) * out.cells.y * out.cells.z;
+            if (count > most) read.fail(at + "shape: more cells than the record can have");
+            component.values.assign(size_t(count), float(value));
+        } else {
+            Id dataset(H5Dopen2(scalar ? group : record, scalar ? name.c_str() : component.name.c_str(), H5P_DEFAULT), H5Dclose);
+            if (!dataset.valid()) read.fail(at + ": not a dataset");
+            Id type(H5Dget_type(dataset), H5Tclose);
+            if (!type.valid() || H5Tget_class(type) != H5T_FLOAT) read.fail(at + ": values are not floating point");
+            Id space(H5Dget_space(dataset), H5Sclose);
+            if (!space.valid() || H5Sget_simple_extent_type(space) != H5S_SIMPLE || H5Sget_simple_extent_ndims(space) != 3)
+                read.fail(at + ": not a 3D dataset");
+            H5Sget_simple_extent_dims(space, shape, nullptr);
+            for (hsize_t d : shape)
+                if (d < 1 || d > hsize_t(std::numeric_limits<int>::max())) read.fail(at + ": bad dimensions");
+            // Before allocating: a small file may claim a huge dataset. Uncompressed data must be
+            // stored whole; compressed data cannot shrink more than deflate's ~1000:1.
+            double count = double(shape[0]) * double(shape[1]) * double(shape[2]);
+            double stored = double(H5Dget_storage_size(dataset));
+            Id plist(H5Dget_create_plist(dataset), H5Pclose);
+            int filters = plist.valid() ? H5Pget_nfilters(plist) : 0;
+            double type_size = double(H5Tget_size(type));
+            if (count * type_size > stored * (filters > 0 ? 2048.0 : 1.0) || count > 4e9)
+                read.fail(at + ": dataset holds less data than its dimensions claim");
+            component.values.resize(size_t(count));
+            // float32 or float64 (or any float HDF5 converts) into float.
+            if (H5Dread(dataset, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, component.values.data()) < 0)
+                read.fail(at + ": cannot read (" + hdf5_reason() + ")");
+            if (z_fastest) {
+                std::vector<float> turned(component.values.size());
+                const size_t nx = shape[0], ny = shape[1], nz = shape[2];
+                for (size_t i = 0; i < nx; ++i)
+                    for (size_t j = 0; j < ny; ++j)
+                        for (size_t k = 0; k < nz; ++k) turned[i + nx * (j + ny * k)] = component.values[(i * ny + j) * nz + k];
+                component.values.swap(turned);
+            }
+        }
+        Int3 cells = cells_of(shape);
         if (c == 0) out.cells = cells;
         if (cells.x != out.cells.x || cells.y != out.cells.y || cells.z != out.cells.z)
             read.fail(at + ": dimensions differ between components");
-        // Before allocating: a small file may claim a huge dataset. Uncompressed data must be
-        // stored whole; compressed data cannot shrink more than deflate's ~1000:1.
-        double count = double(shape[0]) * double(shape[1]) * double(shape[2]);
-        double stored = double(H5Dget_storage_size(dataset));
-        Id plist(H5Dget_create_plist(dataset), H5Pclose);
-        int filters = plist.valid() ? H5Pget_nfilters(plist) : 0;
-        double type_size = double(H5Tget_size(type));
-        if (count * type_size > stored * (filters > 0 ? 2048.0 : 1.0) || count > 4e9)
-            read.fail(at + ": dataset holds less data than its dimensions claim");
-        component.values.resize(size_t(count));
-        if (H5Dread(dataset, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, component.values.data()) < 0)
-            read.fail(at + ": cannot read (" + hdf5_reason() + ")");
         out.components.push_back(std::move(component));
     }
     return out;

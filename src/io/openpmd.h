@@ -121,9 +121,13 @@ struct OpenPMDMeshData {
     std::vector<OpenPMDComponent> components;
 };
 
-// Reads the record `name` of the file's one iteration (a file-based series). Throws iris::Error
-// naming the file and what is missing or malformed; only C-order cartesian 3D meshes with
-// axisLabels z, y, x are read.
+// Reads the record `name` of the file's one iteration (a file-based series, or a group-based one
+// holding one iteration). Throws iris::Error naming the file and what is missing or malformed; C-order
+// cartesian 3D meshes with axisLabels (z, y, x) or (x, y, z), float32 or float64 values, and
+// constant record components (a "value" and a "shape", no data) are read; values come back x fastest.
 OpenPMDMeshData read_openpmd_mesh(const std::string& path, const std::string& name);
+
+// A per-axis attribute as stored (gridSpacing, gridGlobalOffset: in axisLabels order) in x, y, z order.
+std::array<double, 3> xyz_order(const OpenPMDMeshData& mesh, const std::vector<double>& stored);
 
 }  // namespace iris

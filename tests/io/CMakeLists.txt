@@ -15,3 +15,10 @@ add_test(NAME openpmd_h5py
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_openpmd_h5py.sh $<TARGET_FILE:iris_openpmd_sample> ${MPIEXEC_EXECUTABLE})
 set_tests_properties(openpmd_h5py PROPERTIES LABELS "cpu;mpi" TIMEOUT 300 SKIP_RETURN_CODE 77
   ENVIRONMENT "${iris_io_mpi_environment}")
+
+# iris-render on openPMD-api's example file against h5py's reading of it.
+add_test(NAME openpmd_example_render
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/render_openpmd_example.sh $<TARGET_FILE:iris-render>
+                 ${PROJECT_SOURCE_DIR}/tests/data/openpmd/example-femm-3d.h5)
+set_tests_properties(openpmd_example_render PROPERTIES LABELS "cpu" TIMEOUT 300 SKIP_RETURN_CODE 77
+  ENVIRONMENT "${iris_io_mpi_environment}")

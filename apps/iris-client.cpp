@@ -1,7 +1,7 @@
-// iris-client: the command-line client of iris-server (shared/spec/SPEC.md §6): list the
-// simulations, send any steering message, save frames as PNG, record an MP4 through ffmpeg, measure
-// the latency from a camera command to the first frame rendered with it, and the frames per second
-// delivered while the camera orbits.
+// iris-client: the command-line client of iris-server (README.md, "iris-server and iris-client"):
+// list the simulations, send any steering message, save frames as PNG, record an MP4 through
+// ffmpeg, measure the latency from a camera command to the first frame rendered with it, and the
+// frames per second delivered while the camera orbits.
 #include <algorithm>
 #include <array>
 #include <chrono>

@@ -1,6 +1,7 @@
-// The functor chain of a source ("length | mul(2) | add(-1)", SPEC §5), as a steering message may
-// set it. Properties: an accepted chain has at most kMaxExpressionOps operations, and applying it
-// to any value is defined behaviour (UBSan watches the float-to-int and enum paths).
+// The functor chain of a source ("length | mul(2) | add(-1)", docs/SCENE.md "Sources"), as a
+// steering message may set it. Properties: an accepted chain has at most kMaxExpressionOps
+// operations, and applying it to any value is defined behaviour (UBSan watches the float-to-int and
+// enum paths).
 #include "core/error.h"
 #include "fuzz.h"
 #include "render/field.h"

@@ -1,6 +1,6 @@
-// Raw float32 volumes (SPEC §1), whole and by region. The first 12 bytes choose the dimensions and
-// the region (small, so that the rest of the input is the file); the rest is the file. Property:
-// an accepted file gives exactly the region's values, all finite.
+// Raw float32 volumes (docs/RENDERING.md, "The contract"), whole and by region. The first 12 bytes
+// choose the dimensions and the region (small, so that the rest of the input is the file); the rest
+// is the file. Property: an accepted file gives exactly the region's values, all finite.
 #include <cmath>
 
 #include "core/error.h"

@@ -1,4 +1,4 @@
-// The scene document (SPEC §5) from a file or a steering message. Properties: a document that
+// The scene document (docs/SCENE.md) from a file or a steering message. Properties: a document that
 // parses echoes back (scene_to_json) to one that parses to the same echo; a partial update is all
 // or nothing (a rejected update leaves the scene as it was).
 #include "core/error.h"

@@ -1,5 +1,6 @@
-// Transfer-function documents (SPEC §4): colormap, points, table, or ParaView preset. Property:
-// an accepted document bakes into a full table of finite colours and opacities in [0, 1].
+// Transfer-function documents (docs/SCENE.md, "Transfer functions"): colormap, points, table, or
+// ParaView preset. Property: an accepted document bakes into a full table of finite colours and
+// opacities in [0, 1].
 #include <cmath>
 
 #include "core/error.h"

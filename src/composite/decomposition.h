@@ -1,6 +1,7 @@
-// A regular decomposition of the global grid into px*py*pz bricks (SPEC §1), and the order in
-// which their images must be blended: a k-d tree traversal over the split planes, near side first,
-// which is correct for axis-aligned boxes under perspective and orthographic views.
+// A regular decomposition of the global grid into px*py*pz bricks (docs/RENDERING.md,
+// "The contract"), and the order in which their images must be blended: a k-d tree traversal over
+// the split planes, near side first, which is correct for axis-aligned boxes under perspective and
+// orthographic views.
 #pragma once
 
 #include <vector>

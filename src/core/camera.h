@@ -1,5 +1,6 @@
-// Rays of a pixel (SPEC §2): a pinhole perspective camera or an orthographic one. t is measured in
-// world units from the camera (its position, or for orthographic views its image plane).
+// Rays of a pixel (docs/RENDERING.md, "The contract"): a pinhole perspective camera or an
+// orthographic one. t is measured in world units from the camera (its position, or for orthographic
+// views its image plane).
 #pragma once
 
 #include "core/scene.h"

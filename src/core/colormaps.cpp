@@ -6,8 +6,8 @@
 // cool-warm is every other entry of Moreland's 33-entry table ("Diverging Color Maps for Scientific
 // Visualization", 2009). The thesis's three maps (red-green, temperature, two-hue) were not
 // published as numbers; these are our readings of them (docs/SCENE.md).
-// Values are used as they are: Iris applies no gamma (SPEC §3), so the colour of a fully opaque
-// sample is the colour the published map shows.
+// Values are used as they are: Iris applies no gamma (docs/RENDERING.md, "The contract"), so the
+// colour of a fully opaque sample is the colour the published map shows.
 #include "core/colormaps.h"
 
 #include <cstdint>
@@ -100,7 +100,7 @@ constexpr Named named(const char* name, const Stop (&stops)[N]) {
     return {name, stops, N};
 }
 
-// In the order SPEC §4 lists them; colormap_names() reports this order.
+// In the order docs/SCENE.md ("Colormaps") lists them; colormap_names() reports this order.
 constexpr Named kColormaps[] = {
     named("red-green", kRedGreen), named("temperature", kTemperature), named("two-hue", kTwoHue),
     named("viridis", kViridis),    named("inferno", kInferno),         named("magma", kMagma),

@@ -1,4 +1,5 @@
-// The named colormaps of SPEC §4 as control points; internal to transfer_function.cpp.
+// The named colormaps of docs/SCENE.md ("Colormaps") as control points; internal to
+// transfer_function.cpp.
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// The scene document (SPEC §5): parsed over the current state, checked key by key, written back.
+// The scene document (docs/SCENE.md): parsed over the current state, checked key by key, written back.
 #include "core/scene.h"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// The scene document (shared/spec/SPEC.md §5): the whole view state, in one value.
+// The scene document (docs/SCENE.md): the whole view state, in one value.
 // The CLI reads it from a file, steering messages update parts of it, frames echo it back.
 #pragma once
 

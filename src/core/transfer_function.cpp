@@ -1,4 +1,5 @@
-// Transfer-function documents (SPEC §4) parsed, checked and baked into one table.
+// Transfer-function documents (docs/SCENE.md, "Transfer functions") parsed, checked and baked into
+// one table.
 #include "core/transfer_function.h"
 
 #include <algorithm>
@@ -17,7 +18,8 @@ namespace {
 
 using json = nlohmann::json;
 
-// Thesis eq. 6.1 with the values of the SPEC §5 example: a soft step centred at v = 0.5.
+// Thesis eq. 6.1 with the values of docs/SCENE.md's example ("An example"): a soft step centred at
+// v = 0.5.
 constexpr double kDefaultSlope = 5, kDefaultOffsetX = 0.5, kDefaultOffsetY = 0.5;
 
 // Bounds the work one document can ask for; ParaView presets carry at most a few hundred points.

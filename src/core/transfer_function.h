@@ -1,7 +1,7 @@
-// Transfer functions (shared/spec/SPEC.md §4): a colormap with an opacity curve, a table, or a
-// ParaView preset, all baked into one table of unpremultiplied (R, G, B, A) over v in [0, 1].
-// A is the opacity of a slab one reference length thick (SPEC §3); the renderer turns it into
-// extinction and pre-integrates it.
+// Transfer functions (docs/SCENE.md, "Transfer functions"): a colormap with an opacity curve, a
+// table, or a ParaView preset, all baked into one table of unpremultiplied (R, G, B, A) over v in
+// [0, 1]. A is the opacity of a slab one reference length thick (docs/RENDERING.md,
+// "The contract"); the renderer turns it into extinction and pre-integrates it.
 #pragma once
 
 #include <string>
@@ -12,7 +12,7 @@
 namespace iris {
 
 // Entries of a baked table, evenly spaced: entry i is the value at v = i / (kTransferTableSize - 1).
-// 4096 is the largest table the spec allows, so a {"table": ...} input is reproduced exactly when
+// 4096 is the largest table docs/SCENE.md allows, so a {"table": ...} input is reproduced exactly when
 // its size divides evenly and within linear-interpolation error otherwise.
 constexpr int kTransferTableSize = 4096;
 
@@ -28,8 +28,8 @@ TransferFunction parse_transfer_function(const std::string& json_text, const std
 // Grayscale colour with a linear opacity ramp from 0 to 1.
 TransferFunction default_transfer_function();
 
-// The colormap names SPEC §4 lists (red-green, temperature, two-hue, viridis, inferno, magma,
-// plasma, cividis, cool-warm, grayscale).
+// The colormap names docs/SCENE.md lists ("Colormaps": red-green, temperature, two-hue, viridis,
+// inferno, magma, plasma, cividis, cool-warm, grayscale).
 std::vector<std::string> colormap_names();
 
 // Linear interpolation in a baked table at v (clamped to [0, 1]).

@@ -13,7 +13,7 @@
 
 namespace iris::insitu {
 
-// Everything a client can steer: the scene (SPEC §5) and the run's own switches.
+// Everything a client can steer: the scene (docs/SCENE.md) and the run's own switches.
 struct ViewState {
     Scene scene;
     bool paused = false;

@@ -13,11 +13,11 @@
 
 namespace iris::insitu {
 
-// The plugin for the simulation's plugin host. Options (SPEC §6): --insitu.period N,
-// --insitu.start T, --insitu.serverip IP, --insitu.serverport PORT, --insitu.imagewidth W,
-// --insitu.imageheight H, --insitu.name NAME, plus --insitu.scene FILE (the first scene),
-// --insitu.compositor NAME, --insitu.quality Q, --insitu.trace DIR (a per-rank log of the steering
-// messages applied, for tests).
+// The plugin for the simulation's plugin host. Options (docs/SIMULATION.md,
+// "Command line and output"): --insitu.period N, --insitu.start T, --insitu.serverip IP,
+// --insitu.serverport PORT, --insitu.imagewidth W, --insitu.imageheight H, --insitu.name NAME,
+// plus --insitu.scene FILE (the first scene), --insitu.compositor NAME, --insitu.quality Q,
+// --insitu.trace DIR (a per-rank log of the steering messages applied, for tests).
 std::unique_ptr<sim::Plugin> make_visualization_plugin();
 
 }  // namespace iris::insitu

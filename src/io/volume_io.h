@@ -1,4 +1,5 @@
-// Files: raw float32 volumes (SPEC §1) and the image formats iris-render writes (PFM, PNG).
+// Files: raw float32 volumes (docs/RENDERING.md, "The contract") and the image formats iris-render
+// writes (PFM, PNG).
 #pragma once
 
 #include <string>
@@ -30,7 +31,8 @@ void write_raw(const std::string& path, const std::vector<float>& values);
 void write_pfm(const std::string& path, int width, int height, const std::vector<Vec3>& pixels);
 std::vector<Vec3> read_pfm(const std::string& path, int& width, int& height);
 
-// 8-bit RGB PNG storing round(255 c) of each linear colour clamped to [0, 1], no gamma (SPEC §3).
+// 8-bit RGB PNG storing round(255 c) of each linear colour clamped to [0, 1], no gamma
+// (docs/RENDERING.md, "The contract").
 void write_png(const std::string& path, int width, int height, const std::vector<Vec3>& pixels);
 std::vector<Vec3> read_png(const std::string& path, int& width, int& height);
 

@@ -20,7 +20,7 @@ namespace iris::net {
 
 using Box = std::array<float, 6>;        // min_x, min_y, min_z, max_x, max_y, max_z
 using Rgba = std::array<float, 4>;
-using Table = std::vector<Rgba>;         // TransferFunctionA/B, SPEC §4 "table"
+using Table = std::vector<Rgba>;         // TransferFunctionA/B: a "table" of docs/SCENE.md
 
 struct ImageSize {
     uint32_t width = 0, height = 0;
@@ -147,7 +147,7 @@ ImageRequest image_request_from_json(const nlohmann::json& j);
 nlohmann::json parse_json_object(std::string_view text, const std::string& what);
 
 // The whole check of a message arriving from `from`: the id may come from that side, and its
-// payload decodes (SceneState is also parsed as a whole scene, SPEC §5; SceneUpdate is checked
+// payload decodes (SceneState is also parsed as a whole scene, docs/SCENE.md; SceneUpdate is checked
 // as JSON here and against the current scene where that is known). Throws ProtocolError.
 void validate(const Message& m, Sender from);
 

@@ -14,7 +14,7 @@ BlockLayout block_layout(Brick brick, int block_size) {
 namespace {
 
 // The x cells any block's samples read: one layer past the brick, clamped to the stored cells and
-// the volume (SPEC §1 reconstruction). first > last when there are none.
+// the volume (docs/RENDERING.md, "The contract": reconstruction). first > last when there are none.
 struct ColumnSpan {
     int first = 0, last = -1;
     int count() const { return last >= first ? last - first + 1 : 0; }

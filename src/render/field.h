@@ -9,8 +9,8 @@
 
 namespace iris {
 
-// The global grid (SPEC §1): cells, spacing and origin. Cell (i,j,k) is centred at
-// origin + ((i+1/2)dx, (j+1/2)dy, (k+1/2)dz).
+// The global grid (docs/RENDERING.md, "The contract"): cells, spacing and origin. Cell (i,j,k) is
+// centred at origin + ((i+1/2)dx, (j+1/2)dy, (k+1/2)dz).
 struct Grid {
     Int3 cells{1, 1, 1};
     Vec3 spacing{1, 1, 1};

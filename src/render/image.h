@@ -44,8 +44,8 @@ struct RgbImage {
 void blend_behind(LocalImage& front, const LocalImage& back);
 
 // The frame the user sees: for mip the maxima coloured by the transfer functions and weights
-// (SPEC §3), then everything over the scene's background. A preview rendered at a lower resolution
-// is enlarged to the scene's image size by nearest pixels.
+// (docs/RENDERING.md, "The contract"), then everything over the scene's background. A preview
+// rendered at a lower resolution is enlarged to the scene's image size by nearest pixels.
 RgbImage finish_image(const LocalImage& image, const Scene& scene);
 
 }  // namespace iris

@@ -1,8 +1,8 @@
-// How each source's [min, max] is chosen for a frame (SPEC §3, docs/SCENE.md "range"): fixed,
-// the global minimum and maximum ("auto"), or percentiles of all cells. Percentiles come from
-// histograms of every brick's cells summed over the bricks (over MPI, or over the bricks one
-// process renders), refined bin by bin until the bin is a few float steps wide, so that the result
-// is the same on every rank and for every decomposition.
+// How each source's [min, max] is chosen for a frame (docs/RENDERING.md, "The contract";
+// docs/SCENE.md "range"): fixed, the global minimum and maximum ("auto"), or percentiles of all
+// cells. Percentiles come from histograms of every brick's cells summed over the bricks (over MPI,
+// or over the bricks one process renders), refined bin by bin until the bin is a few float steps
+// wide, so that the result is the same on every rank and for every decomposition.
 #pragma once
 
 #include <cstdint>

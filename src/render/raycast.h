@@ -2,10 +2,11 @@
 // of each ray (the segments between lattice samples whose midpoint lies in the brick's half-open
 // box), so that k bricks blended in visibility order give exactly the whole render.
 //
-// Each ray is cut into segments by the sample lattice t = m*dt (measured from the camera) and by the
-// clipped volume's entry and exit T0, T1:  [T0, t_a], [t_a, t_a+dt], ..., [t_b, T1]. Full segments
-// use the pre-integrated table; the two partial ones are integrated over their true length
-// (SPEC §2), so the image converges without a bias of one step and moves continuously with the data.
+// Each ray is cut into segments by the sample lattice t = m*dt (measured from the camera) and by
+// the clipped volume's entry and exit T0, T1:  [T0, t_a], [t_a, t_a+dt], ..., [t_b, T1]. Full
+// segments use the pre-integrated table; the two partial ones are integrated over their true length
+// (docs/RENDERING.md, "The contract"), so the image converges without a bias of one step and moves
+// continuously with the data.
 #pragma once
 
 #include <cstdint>
@@ -17,7 +18,7 @@
 
 namespace iris {
 
-constexpr float kOpacityCap = 1.0f - 1e-6f;  // SPEC §3: A capped just below 1, so extinction stays finite
+constexpr float kOpacityCap = 1.0f - 1e-6f;  // A < 1, so extinction stays finite (docs/RENDERING.md)
 // Sub-slabs of a partial segment: at least 8, more where its value sweeps more of the table.
 constexpr int kPartialSubsteps = 8;
 constexpr int kMaxPartialSubsteps = 64;
@@ -341,7 +342,8 @@ IRIS_CPU_GPU inline void render_pixel(const RenderParams& p, const Sampler (&sam
             return finish();
         }
 
-        // Alpha: emission-absorption of the sources mixed as one medium (SPEC §3).
+        // Alpha: emission-absorption of the sources mixed as one medium (docs/RENDERING.md,
+        // "The contract").
         float factor[2] = {1, 1};
         IRIS_UNROLL for (int s = 0; s < n; ++s) {
             factor[s] = p.source[s].weight;

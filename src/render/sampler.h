@@ -1,6 +1,7 @@
-// Reconstruction of a source between cell centres (SPEC §1). All samplers take `u`, the continuous
-// global cell-centre coordinate (cell (i,j,k) is at u = (i,j,k)), already clamped to [0, n-1] so that
-// within half a cell of the volume's outer faces the value is the edge value. Three ways to fetch:
+// Reconstruction of a source between cell centres (docs/RENDERING.md, "The contract"). All samplers
+// take `u`, the continuous global cell-centre coordinate (cell (i,j,k) is at u = (i,j,k)), already
+// clamped to [0, n-1] so that within half a cell of the volume's outer faces the value is the edge
+// value. Three ways to fetch:
 //   DirectSampler  - the field itself, applying the expression at each of the eight cells,
 //   DenseSampler   - a derived scalar copy of the brick in plain memory (software trilinear),
 //   TextureSampler - that copy in a CUDA 3D texture (hardware trilinear, 8-bit fractional weights).

@@ -28,7 +28,7 @@ struct ClientRequest {
 // and a value the §1 decoders accept. Throws net::ProtocolError with one line.
 ClientRequest parse_client_request(std::string_view text);
 
-// A SceneUpdate checked with the scene's own rules (SPEC §5) against the simulation's current
+// A SceneUpdate checked with the scene's own rules (docs/SCENE.md) against the simulation's current
 // scene, all or nothing; other messages pass. Throws net::ProtocolError naming the key.
 void check_against_scene(const Scene& current, const net::Message& message);
 

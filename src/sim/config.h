@@ -1,5 +1,6 @@
-// Everything a run is made of, in SI at the interface: the command line of iris-sim (SPEC §6),
-// the scenario defaults it starts from, and the checks that turn a bad value into one clear line.
+// Everything a run is made of, in SI at the interface: the command line of iris-sim
+// (docs/SIMULATION.md, "Command line and output"), the scenario defaults it starts from, and the
+// checks that turn a bad value into one clear line.
 #pragma once
 
 #include <string>

@@ -1,5 +1,6 @@
-// What a run reports while it goes: the energy CSV of SPEC §6 (plus one kinetic column per
-// species and the Gauss-law residual) and a progress line on stderr every few seconds.
+// What a run reports while it goes: the energy CSV of docs/SIMULATION.md, "Command line and output"
+// (plus one kinetic column per species and the Gauss-law residual) and a progress line on stderr
+// every few seconds.
 #pragma once
 
 #include <chrono>

@@ -1,6 +1,6 @@
 #!/bin/bash
 # iris-sim from the outside: --help, one clear line and a non-zero exit for bad input, the energy
-# CSV with the SPEC §6 columns, and a run over two ranks.
+# CSV with the columns of docs/SIMULATION.md ("Command line and output"), and a run over two ranks.
 set -u
 sim=$1
 mpiexec=$2

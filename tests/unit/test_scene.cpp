@@ -1,4 +1,4 @@
-// The scene document (SPEC §5): defaults, partial updates, all-or-nothing errors that name their
+// The scene document (docs/SCENE.md): defaults, partial updates, all-or-nothing errors that name their
 // key, and a JSON echo that reads back to the same scene.
 #include <gtest/gtest.h>
 
@@ -70,7 +70,7 @@ void expect_equal(const Scene& a, const Scene& b) {
     EXPECT_EQ(a.empty_space_skipping, b.empty_space_skipping);
 }
 
-// The example of SPEC §5, with numbers filled in.
+// The example of docs/SCENE.md ("An example").
 const char* kSpecExample = R"({
   "image": {"width": 1024, "height": 768},
   "camera": {"position": [1, 2, 3], "focus": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 45},

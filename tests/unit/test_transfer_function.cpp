@@ -1,5 +1,5 @@
-// Transfer functions (SPEC §4): every form bakes to the values its formula gives, and bad input
-// names its key.
+// Transfer functions (docs/SCENE.md, "Transfer functions"): every form bakes to the values its
+// formula gives, and bad input names its key.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,8 +1,9 @@
 #!/usr/bin/env node
 // The browser client's logic without a browser (Node): what it accepts from the server, the
 // messages it builds, the camera model, the erf opacity, the colormaps (which must be the
-// renderer's, src/core/colormaps.cpp), the legend's ticks and model and the range control's
-// messages. Exit 0 pass, 1 fail.
+// renderer's, src/core/colormaps.cpp), the legend's ticks and model, the range control's
+// messages, the box outline's projection and the axes, the opacity control points, the histogram,
+// ParaView presets and the panels' places. Exit 0 pass, 1 fail.
 
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
@@ -12,7 +13,10 @@ import test from "node:test";
 
 import { parseText, parseFrame, checkScene, checkRange, Msg, describeRanges, formatValue } from "../../web/js/protocol.js";
 import { orbit, pan, zoom, defaultCamera, length, sub, dot, normalize } from "../../web/js/camera.js";
-import { erf, erfOpacity, describe, opacityAt } from "../../web/js/transfer.js";
+import { erf, erfOpacity, describe, opacityAt, parsePreset, pointsOf, histogramBars, curveGeometry } from "../../web/js/transfer.js";
+import { boxCorners, BOX_EDGES, projector, projectBox, triadAxes, letterbox } from "../../web/js/orientation.js";
+import { insertPoint, movePoint, removePoint, pickPoint, simplify, editablePoints, validPoints, opacityDocument, pointsValue, MAX_POINTS, MIN_GAP } from "../../web/js/opacity.js";
+import { clampPosition, parsePlaces } from "../../web/js/panels.js";
 import { COLORMAP_NAMES, colormapColor } from "../../web/js/colormaps.js";
 import { checkEntry } from "../../web/js/gallery.js";
 import { niceTicks, tickLabel, legendModel, visibleSources, rangeEntry } from "../../web/js/legend.js";
@@ -172,7 +176,7 @@ test("camera: the default view frames the box like the renderer's", () => {
   assert.ok(d[0] > d[2] && d[2] > d[1] && d[1] > 0, `direction ${d}`);
 });
 
-test("erf and the erf opacity (SPEC §4)", () => {
+test("erf and the erf opacity (docs/SCENE.md)", () => {
   const table = [[0, 0], [0.1, 0.1124629160], [0.5, 0.5204998778], [1, 0.8427007929], [2, 0.9953222650], [-0.7, -0.6778011938]];
   for (const [x, want] of table) assert.ok(Math.abs(erf(x) - want) < 2e-7, `erf(${x}) = ${erf(x)}`);
   const p = { slope: 5, offset_x: 0.5, offset_y: 0.5 };
@@ -372,4 +376,219 @@ test("range control: scene ranges shown, typed ranges checked, SceneUpdates buil
   assert.equal(fieldText(1234.5678), "1234.568");
   assert.equal(fieldText(0), "0");
   assert.equal(fieldText(NaN), "");
+});
+
+// --- orientation: the box's outline and the axes -------------------------------------------------
+
+// The renderer's ray through continuous image point (u, v) (src/core/camera.h camera_ray with
+// px + 0.5 = u): written out again here, so that the client's projection is checked against it.
+function rendererRay(c, width, height, u, v) {
+  const f = normalize(sub(c.focus, c.position));
+  const r = normalize([f[1] * c.up[2] - f[2] * c.up[1], f[2] * c.up[0] - f[0] * c.up[2], f[0] * c.up[1] - f[1] * c.up[0]]);
+  const up = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]];
+  const t = Math.tan((c.fov_y_deg * Math.PI) / 360), aspect = width / height;
+  const sx = (2 * u) / width - 1, sy = 1 - (2 * v) / height;
+  return normalize([0, 1, 2].map((k) => f[k] + r[k] * sx * t * aspect + up[k] * sy * t));
+}
+
+test("orientation: the box's corners project where the renderer's rays through them go", () => {
+  // A known camera: on +z, looking at the origin, y up, 90° (tan of the half angle 1), 200 × 100.
+  const c = { position: [0, 0, 5], focus: [0, 0, 0], up: [0, 1, 0], fov_y_deg: 90 };
+  const p = projector(c, 200, 100).project([1, 1, 0]);
+  assert.ok(Math.abs(p.u - 110) < 1e-9 && Math.abs(p.v - 40) < 1e-9 && Math.abs(p.depth - 5) < 1e-12, JSON.stringify(p));
+  const centre = projector(c, 200, 100).project([0, 0, 0]);
+  assert.deepEqual([centre.u, centre.v], [100, 50], "the focus is at the image's centre");
+  // An oblique camera and a box off the origin: the ray through each corner's image point hits it.
+  const area = [0, 0, 0, 8e-6, 12.8e-6, 8e-6];
+  const cams = [defaultCamera(area, 480, 360, 45), { position: [3e-5, -1e-5, 2e-5], focus: [4e-6, 6e-6, 4e-6], up: [0, 0, 1], fov_y_deg: 30 }];
+  for (const cam of cams) {
+    const proj = projector(cam, 480, 360);
+    for (const corner of boxCorners(area)) {
+      const q = proj.project(corner);
+      const ray = rendererRay(cam, 480, 360, q.u, q.v);
+      const want = normalize(sub(corner, cam.position));
+      assert.ok(ray.every((v, k) => Math.abs(v - want[k]) < 1e-9), `corner ${corner}: ray ${ray}, want ${want}`);
+    }
+  }
+  // The default view frames the box like the renderer's: its corners fill 90 % of the half image.
+  const cam = cams[0], proj = projector(cam, 480, 360);
+  const reach = Math.max(...boxCorners(area).map((k) => { const q = proj.project(k); return Math.max(Math.abs(q.u / 240 - 1), Math.abs(q.v / 180 - 1)); }));
+  assert.ok(Math.abs(reach - 0.9) < 1e-6, `reach ${reach}`);
+});
+
+test("orientation: 12 edges, the ones behind the volume marked hidden, cut at the camera", () => {
+  assert.equal(BOX_EDGES.length, 12);
+  assert.equal(new Set(BOX_EDGES.map((e) => e.join())).size, 12);
+  for (const [i, j] of BOX_EDGES) assert.ok([1, 2, 4].includes(i ^ j) && i < j);
+  const unit = [0, 0, 0, 1, 1, 1];
+  // Straight on from +z: only the near face's 4 edges are seen; the far face and the sides are behind.
+  const front = projectBox({ position: [0.5, 0.5, 5], focus: [0.5, 0.5, 0.5], up: [0, 1, 0], fov_y_deg: 45 }, unit, 100, 100);
+  assert.equal(front.length, 12);
+  assert.equal(front.filter((e) => !e.hidden).length, 4);
+  // Obliquely from the +x+y+z side: the 3 edges at the corner (0, 0, 0) are behind.
+  const oblique = projectBox({ position: [3, 4, 5], focus: [0.5, 0.5, 0.5], up: [0, 0, 1], fov_y_deg: 45 }, unit, 100, 100);
+  assert.equal(oblique.filter((e) => e.hidden).length, 3);
+  // From inside the box: edges behind the camera are left out, the others cut at its near plane.
+  const inside = projectBox({ position: [0.5, 0.5, 0.5], focus: [0.5, 0.5, 0], up: [0, 1, 0], fov_y_deg: 90 }, unit, 100, 100);
+  assert.ok(inside.length >= 4 && inside.length < 12, `${inside.length} edges`);
+  for (const e of inside) for (const q of [e.a, e.b]) assert.ok(Number.isFinite(q.u) && Number.isFinite(q.v));
+  // Orthographic: the image spans ortho_height; depth does not shrink anything.
+  const ortho = projector({ position: [0, 0, 5], focus: [0, 0, 0], up: [0, 1, 0], projection: "orthographic", ortho_height: 4 }, 200, 100);
+  const q = ortho.project([1, 1, -3]);
+  assert.ok(Math.abs(q.u - 125) < 1e-9 && Math.abs(q.v - 25) < 1e-9, JSON.stringify(q));
+});
+
+test("orientation: the axes turn with the camera, the nearest drawn last; the image's letterbox", () => {
+  const down = triadAxes({ position: [0, 0, 5], focus: [0, 0, 0], up: [0, 1, 0] });
+  const by = Object.fromEntries(down.map((a) => [a.label, a]));
+  assert.ok(Math.abs(by.x.dx - 1) < 1e-12 && Math.abs(by.x.dy) < 1e-12, "x to the right");
+  assert.ok(Math.abs(by.y.dy + 1) < 1e-12 && Math.abs(by.y.dx) < 1e-12, "y up (screen y grows down)");
+  assert.ok(Math.abs(by.z.depth + 1) < 1e-12 && Math.hypot(by.z.dx, by.z.dy) < 1e-12, "z at the viewer");
+  assert.equal(down[2].label, "z", "the axis nearest the viewer is drawn last");
+  // x red, y green, z blue: each colour's own channel leads.
+  for (const [label, channel] of [["x", 0], ["y", 1], ["z", 2]]) {
+    const rgb = [1, 3, 5].map((k) => parseInt(by[label].colour.slice(k, k + 2), 16));
+    assert.equal(rgb.indexOf(Math.max(...rgb)), channel, `${label}: ${by[label].colour}`);
+  }
+  const side = Object.fromEntries(triadAxes({ position: [5, 0, 0], focus: [0, 0, 0], up: [0, 0, 1] }).map((a) => [a.label, a]));
+  assert.ok(Math.abs(side.y.dx - 1) < 1e-12 && Math.abs(side.z.dy + 1) < 1e-12, "from +x with z up: y to the right, z up");
+  assert.deepEqual(letterbox(480, 360, 1280, 800), { scale: 800 / 360, x: (1280 - 480 * (800 / 360)) / 2, y: 0 });
+  assert.deepEqual(letterbox(400, 100, 200, 200), { scale: 0.5, x: 0, y: 75 });
+});
+
+// --- the opacity curve's control points ------------------------------------------------------------
+
+test("opacity points: insert, move and delete keep x strictly increasing within [0, 1]", () => {
+  const start = [[0, 0], [1, 1]];
+  const a = insertPoint(start, 0.3, 0.8);
+  assert.deepEqual(a, { points: [[0, 0], [0.3, 0.8], [1, 1]], index: 1 });
+  assert.deepEqual(start, [[0, 0], [1, 1]], "the list given is not changed");
+  assert.deepEqual(insertPoint(a.points, -1, 2), { points: [[0, 0], [0.3, 0.8], [1, 1]], index: -1 }, "at x = 0 there is a point already");
+  assert.equal(insertPoint(a.points, 0.3 + MIN_GAP / 2, 0).index, -1, "too close to a point");
+  assert.deepEqual(insertPoint(a.points, 0.7, 1.5).points[2], [0.7, 1], "a clamped to 1");
+  // Moving stops short of the neighbours, and keeps a in [0, 1].
+  const right = movePoint(a.points, 1, 5, -1)[1];
+  assert.ok(right[0] < 1 && right[0] >= 1 - MIN_GAP - 1e-4 && right[1] === 0, `${right}`);
+  const left = movePoint(a.points, 1, -5, 0.5)[1];
+  assert.ok(left[0] > 0 && left[0] <= MIN_GAP + 1e-4, `${left}`);
+  assert.deepEqual(movePoint(a.points, 0, 0.2, 0.4)[0], [0.2, 0.4], "an end point may move inwards");
+  assert.deepEqual(movePoint(a.points, 2, 2, 0.5)[2], [1, 0.5]);
+  // Removing keeps two.
+  assert.deepEqual(removePoint(a.points, 1), start);
+  assert.equal(removePoint(start, 0), start, "two points stay");
+  // The last of MAX_POINTS is refused.
+  let many = start;
+  for (let k = 1; many.length < MAX_POINTS; ++k) many = insertPoint(many, k / MAX_POINTS, 0.5).points;
+  assert.equal(many.length, MAX_POINTS);
+  assert.equal(insertPoint(many, 0.5 / MAX_POINTS, 0.5).index, -1);
+  // Any sequence of edits keeps a list the scene takes.
+  let seed = 7;
+  const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+  let points = start;
+  for (let k = 0; k < 5000; ++k) {
+    const r = random(), i = Math.floor(random() * points.length);
+    if (r < 0.4) points = insertPoint(points, random() * 1.2 - 0.1, random() * 1.2 - 0.1).points;
+    else if (r < 0.8) points = movePoint(points, i, points[i][0] + (random() - 0.5) * 0.3, random() * 1.4 - 0.2);
+    else points = removePoint(points, i);
+    assert.ok(validPoints(points), `after edit ${k}: ${JSON.stringify(points)}`);
+  }
+});
+
+test("opacity points: picking, the message sent, and other opacities made points", () => {
+  const points = [[0, 0], [0.5, 0.5], [1, 1]];
+  const px = ([x, a]) => [x * 100, (1 - a) * 50];
+  assert.equal(pickPoint(points, px, 51, 26, 6), 1);
+  assert.equal(pickPoint(points, px, 60, 26, 6), -1);
+  // The SceneUpdate of source A's transfer function with points: the colormap kept, the scene check passes.
+  const tf = { colormap: "viridis", reverse: false, opacity: opacityDocument(points) };
+  assert.deepEqual(tf.opacity, { points: [[0, 0], [0.5, 0.5], [1, 1]] });
+  const msg = Msg.sceneUpdate({ sources: [{ transfer_function: tf }] });
+  assert.equal(JSON.stringify(msg), '{"type":"SceneUpdate","value":{"sources":[{"transfer_function":{"colormap":"viridis","reverse":false,"opacity":{"points":[[0,0],[0.5,0.5],[1,1]]}}}]}}');
+  assert.equal(checkScene(msg.value), null);
+  for (const bad of [[[0, 0]], [[0, 0], [0, 1]], [[0.5, 0], [0.4, 1]], [[0, 0], [1, 1.5]], [[0, 0], [1.2, 1]], [[0, 0], [1, NaN]]])
+    assert.throws(() => opacityDocument(bad), JSON.stringify(bad));
+  assert.throws(() => opacityDocument(Array.from({ length: MAX_POINTS + 1 }, (_, i) => [i / MAX_POINTS, 0])));
+  // The default erf curve becomes a few points that follow it within 1.5 % opacity.
+  const erfPoints = pointsOf(describe({ colormap: "viridis", opacity: { erf: { slope: 5, offset_x: 0.5, offset_y: 0.5 } } }));
+  assert.ok(validPoints(erfPoints) && erfPoints.length <= 12 && erfPoints[0][0] === 0 && erfPoints.at(-1)[0] === 1, JSON.stringify(erfPoints));
+  for (let i = 0; i <= 200; ++i) {
+    const x = i / 200, want = erfOpacity({ slope: 5, offset_x: 0.5, offset_y: 0.5 }, x);
+    assert.ok(Math.abs(pointsValue(erfPoints, x) - want) <= 0.0151, `at ${x}: ${pointsValue(erfPoints, x)} for ${want}`);
+  }
+  assert.deepEqual(pointsOf(describe({ colormap: "viridis", opacity: 0.25 })), [[0, 0.25], [1, 0.25]]);
+  assert.deepEqual(simplify(() => 0.5), [[0, 0.5], [1, 0.5]]);
+  // Scene points beyond [0, 1], a step, too many: clipped (the curve's values at the ends), spread, thinned.
+  assert.deepEqual(editablePoints([[-1, 0], [0.5, 1], [2, 1]]), [[0, 0.6667], [0.5, 1], [1, 1]]);
+  const step = editablePoints([[0, 0], [0.5, 0], [0.5, 1], [1, 1]]);
+  assert.ok(validPoints(step) && step.length === 4 && step[1][0] < 0.5 && step[2][0] >= 0.5 && step[2][0] - step[1][0] <= MIN_GAP + 1e-4, JSON.stringify(step));
+  const table = Array.from({ length: 4096 }, (_, i) => [i / 4095, (Math.sin(i / 100) + 1) / 2]);
+  const thin = editablePoints(table);
+  assert.ok(validPoints(thin) && thin.length <= MAX_POINTS, `${thin.length} points`);
+  for (let i = 0; i < 4096; i += 37) assert.ok(Math.abs(pointsValue(thin, table[i][0]) - table[i][1]) < 0.01);
+});
+
+// --- the histogram --------------------------------------------------------------------------------
+
+test("frames: a range's histogram is checked; bars on a log scale", () => {
+  const entry = { source: "E_magnitude", min: 0, max: 7.3e9, unit: "V/m", mode: "percentile", unit_si: 1.7e12 };
+  const counts = Array.from({ length: 64 }, (_, b) => (b * 977) % 5000);
+  for (const histogram of [counts, [], Array(256).fill(0), [0, 2 ** 40]]) {
+    const r = parseFrame(frame({ ...goodHeader, ranges: [{ ...entry, histogram }] }));
+    assert.ok(r.ok, `${histogram.length} bins: ${r.error}`);
+  }
+  assert.deepEqual(parseFrame(frame({ ...goodHeader, ranges: [{ ...entry, histogram: counts }] })).value.header.ranges[0].histogram, counts);
+  for (const histogram of [Array(257).fill(1), [1, -1], [1.5], ["3"], [null], [true], {}, "1,2", 7, null]) {
+    const r = parseFrame(frame({ ...goodHeader, ranges: [{ ...entry, histogram }] }));
+    assert.equal(r.ok, false, `accepted ${JSON.stringify(histogram)}`);
+    assert.match(r.error, /histogram/);
+  }
+  assert.equal(parseFrame(frame(`{"step": 1, "width": 4, "height": 4, "format": "jpeg", "ranges": [{"source": "E", "min": 0, "max": 1, "histogram": [1, 1e999]}]}`)).ok, false);
+  // log(1 + count) over log(1 + the largest), the fullest bin at 85 % of the curve area.
+  const bars = histogramBars([0, 9, 99, 999]);
+  assert.deepEqual(bars.map((b) => Number(b.toFixed(6))), [0, 0.85 / 3, (0.85 * 2) / 3, 0.85].map((b) => Number(b.toFixed(6))));
+  assert.deepEqual(histogramBars(undefined), []);
+  assert.deepEqual(histogramBars([0, 0]), [0, 0]);
+  // The curve's canvas: x and a map to pixels and back.
+  const g = curveGeometry(296, 100);
+  assert.ok(Math.abs(g.x(g.px(0.3)) - 0.3) < 1e-12 && Math.abs(g.a(g.py(0.8)) - 0.8) < 1e-12 && g.py(0) < g.top && g.py(1) > 0);
+});
+
+// --- ParaView presets -------------------------------------------------------------------------------
+
+test("ParaView presets: RGBPoints (and Points) checked, their colours and opacity shown as the renderer bakes them", () => {
+  const preset = { Name: "Blue Orange", ColorSpace: "Lab", RGBPoints: [-1, 0, 0, 1, 0, 0.5, 0.5, 0.5, 3, 1, 0.5, 0], Points: [-1, 0, 0.5, 0, 3, 0.8, 0.5, 0] };
+  const r = parsePreset([preset]);
+  assert.ok(r.ok, r.error);
+  assert.deepEqual(Object.keys(r.preset), ["RGBPoints", "Name", "Points"], "only what the renderer reads");
+  const tf = { paraview: r.preset, reverse: false };
+  assert.equal(checkScene({ sources: [{ transfer_function: tf }] }), null);
+  const d = describe(tf);
+  assert.equal(d.colour.label, "ParaView: Blue Orange");
+  assert.deepEqual(d.colour.points[1], [0.25, 0.5, 0.5, 0.5], "rescaled by the first and last x");
+  assert.ok(Math.abs(opacityAt(d, 0.5) - 0.4) < 1e-12, "the opacity of its Points");
+  assert.equal(opacityAt(describe({ ...tf, opacity: 0.3 }), 0.9), 0.3, "an explicit opacity wins");
+  for (const [bad, why] of [
+    [{}, /RGBPoints/], [{ RGBPoints: [0, 0, 0, 0] }, /2 to 4096/], [{ RGBPoints: [0, 0, 0, 0, 1, 2, 0, 0] }, /\[0, 1\]/],
+    [{ RGBPoints: [1, 0, 0, 0, 0, 1, 1, 1] }, /decrease/], [{ RGBPoints: [0, 0, 0, 0, 0, 1, 1, 1] }, /differ/],
+    [{ RGBPoints: [0, 0, 0, 0, 1, 1, 1, "1"] }, /number/], [{ RGBPoints: [0, 0, 0, 0, 1, 1, 1, 1], Points: [0, 2, 0.5, 0, 1, 1, 0.5, 0] }, /opacity/],
+    [[], /preset/], ["Viridis", /preset/],
+  ]) {
+    const e = parsePreset(bad);
+    assert.equal(e.ok, false, `accepted ${JSON.stringify(bad)}`);
+    assert.match(e.error, why);
+  }
+});
+
+// --- the panels' places -------------------------------------------------------------------------------
+
+test("panels: a moved panel stays inside the window; kept places are read back defensively", () => {
+  const win = { width: 1280, height: 800 }, size = { width: 320, height: 200 };
+  assert.deepEqual(clampPosition({ left: 100, top: 50 }, size, win), { left: 100, top: 50 });
+  assert.deepEqual(clampPosition({ left: -40, top: -10 }, size, win), { left: 0, top: 0 });
+  assert.deepEqual(clampPosition({ left: 2000, top: 900 }, size, win), { left: 960, top: 600 });
+  assert.deepEqual(clampPosition({ left: 500.6, top: 10.2 }, size, win), { left: 501, top: 10 });
+  assert.deepEqual(clampPosition({ left: 50, top: 50 }, { width: 320, height: 1000 }, win), { left: 50, top: 0 }, "taller than the window: its top stays in it");
+  assert.deepEqual(clampPosition({ left: NaN, top: 5 }, size, win), { left: 0, top: 5 });
+  assert.deepEqual(parsePlaces('{"2": {"left": 10, "top": 20}, "9": {"left": 1, "top": 1}, "3": {"left": "x", "top": 0}, "4": null}'), { 2: { left: 10, top: 20 } });
+  for (const text of ["", null, "[1]", "nope", "7"]) assert.deepEqual(parsePlaces(text), {});
 });

@@ -1,4 +1,4 @@
-// Named colormaps (shared/spec/SPEC.md §4), the same control points as src/core/colormaps.cpp,
+// Named colormaps (docs/SCENE.md, "Colormaps"), the same control points as src/core/colormaps.cpp,
 // so the colour bars the client draws are the colours the renderer uses. Linear RGB between stops.
 
 export const COLORMAP_NAMES = Object.freeze([

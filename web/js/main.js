@@ -13,10 +13,12 @@ import { Panels } from "./panels.js";
 import { Gallery } from "./gallery.js";
 import { Viewer, download } from "./viewer.js";
 import { Guard, Throttle } from "./guard.js";
+import { Orientation } from "./orientation.js";
 
 const $ = (id) => document.getElementById(id);
 const TOKEN_KEY = "iris.token";
 const LEGEND_KEY = "iris.legend";
+const OUTLINE_KEY = "iris.outline";
 
 const app = {
   connection: new Connection(),
@@ -149,6 +151,7 @@ function setCanSteer(can) {
   $("view-only").hidden = can || !app.connection.sim;
   steering.setEnabled(can && app.connection.isOpen);
   $("reset-camera").disabled = !(can && app.connection.isOpen && app.simulation?.area);
+  editors.forEach((editor) => editor.setEnabled(can && app.connection.isOpen));
 }
 
 const steering = new SteeringControls(steer);
@@ -162,7 +165,7 @@ function steerSource(i, keys) {
   }
   return steer(Msg.sceneUpdate({ sources: i === 0 ? [keys] : [{}, keys] }));
 }
-const editors = [0, 1].map((i) => new TransferEditor($(i === 0 ? "tf-a" : "tf-b"), i, (tf) => steerSource(i, { transfer_function: tf })));
+const editors = [0, 1].map((i) => new TransferEditor($(i === 0 ? "tf-a" : "tf-b"), i, (tf) => steerSource(i, { transfer_function: tf }), (why) => toast(why, true)));
 const rangeControls = [0, 1].map((i) => new RangeControl($(i === 0 ? "range-a" : "range-b"), i, (range) => steerSource(i, { range })));
 
 // The legend over the image (this browser's choice, kept like the panels' folding).
@@ -185,6 +188,57 @@ function initLegendToggle() {
   });
 }
 initLegendToggle();
+
+// --- orientation: the box's outline and the axes over the image ---------------------------------------
+
+const orientation = new Orientation($("outline"), $("triad"));
+function initOutlineToggle() {
+  const box = $("outline-toggle");
+  try {
+    box.checked = localStorage.getItem(OUTLINE_KEY) !== "off";
+  } catch {
+    // no storage: on, as by default
+  }
+  orientation.setOutlineEnabled(box.checked);
+  box.addEventListener("change", () => {
+    orientation.setOutlineEnabled(box.checked);
+    try {
+      localStorage.setItem(OUTLINE_KEY, box.checked ? "on" : "off");
+    } catch {
+      // not kept
+    }
+  });
+}
+initOutlineToggle();
+
+// The camera the renderer used: the scene's (projection included), or without one the renderer's
+// default view of the box.
+function renderedCamera() {
+  const c = app.scene.camera;
+  if (c && c.position && c.focus) return { ...DEFAULT_CAMERA, ...c };
+  return resetCameraFor(app.simulation);
+}
+
+// Redrawn when a frame is shown: the SceneState that moves the camera comes before the frames
+// rendered with it, so the scene's camera then is the picture's (but for a frame already on its
+// way). Also when a SceneState is not followed by a frame within a second, and when the window changes.
+function showOrientation() {
+  const sim = app.simulation, header = app.viewer.current?.header;
+  const camera = sim ? renderedCamera() : null;
+  if (!camera) {
+    orientation.draw(null);
+    return;
+  }
+  const image = $("image");
+  const frameW = header?.width ?? app.scene.image?.width ?? sim.width, frameH = header?.height ?? app.scene.image?.height ?? sim.height;
+  orientation.draw({ camera, area: sim.area, frameW, frameH, imageW: image.width, imageH: image.height });
+}
+let orientationTimer = 0;
+function showOrientationSoon() {
+  clearTimeout(orientationTimer);
+  orientationTimer = setTimeout(showOrientation, 1000);
+}
+window.addEventListener("resize", showOrientation);
 
 // --- camera ----------------------------------------------------------------------------------------
 
@@ -260,6 +314,7 @@ function onSimulation(value) {
   const size = sim.area ? [0, 1, 2].map((a) => sim.area[a + 3] - sim.area[a]) : null;
   $("box-size").textContent = size ? `· box ${siLength(size)}` : "";
   setCanSteer(app.canSteer);
+  showOrientation();
 }
 
 // The SI prefix that keeps 1–999 before the point (femto up to one).
@@ -303,6 +358,8 @@ function onSceneState(scene) {
     const c = sceneCamera();
     if (c) app.camera = c;
   });
+  if (app.viewer.current) showOrientationSoon();
+  else showOrientation();
 }
 
 function onSimState(st) {
@@ -369,6 +426,10 @@ function onShown(frame) {
   // with the scene's transfer functions and weight; a legend is redrawn only when it changed.
   rangeControls.forEach((control, i) => control.setFrameRange(rangeEntry(h, app.scene, i)));
   legend.show(legendModel(h, app.scene, rangeControls.map((control) => control.lockedRange())));
+  // The histogram of each source's values behind its opacity curve (none in older frames).
+  editors.forEach((editor, i) => editor.setHistogram(rangeEntry(h, app.scene, i)?.histogram ?? null));
+  clearTimeout(orientationTimer);
+  showOrientation();
 }
 
 // The frame rates and this browser's cost per frame; the counters also go into the read-out's data
@@ -436,6 +497,8 @@ function connect(name) {
   steering.setSources([]);
   app.viewer.clear();
   legend.clear();
+  orientation.draw(null);
+  editors.forEach((editor) => editor.setHistogram(null));
   $("placeholder").hidden = false;
   $("placeholder").textContent = `Waiting for the first frame of ${name}…`;
   $("step").textContent = "—";
@@ -496,7 +559,11 @@ function toast(text, isError = false) {
 // --- panels, gallery, keyboard ----------------------------------------------------------------------
 
 const panels = new Panels(document.getElementById("hud"));
-const gallery = new Gallery($("gallery"), connect);
+const gallery = new Gallery($("gallery"), connect, () => app.token);
+const showLayout = () => { $("reset-layout").disabled = !panels.moved; };
+panels.addEventListener("layout", showLayout);
+showLayout();
+$("reset-layout").addEventListener("click", () => panels.resetLayout());
 
 $("reset-camera").addEventListener("click", () => resetCamera());
 $("download-scene").addEventListener("click", downloadScene);

@@ -85,7 +85,7 @@ export function checkRange(r) {
   return "neither \"auto\", [min, max] nor {\"percentile\": [lo, hi]}";
 }
 
-/** Checks the keys of a scene document (SPEC §5) that the client reads. Unknown keys are kept. */
+/** Checks the keys of a scene document (docs/SCENE.md) that the client reads. Unknown keys are kept. */
 export function checkScene(s) {
   if (!isObject(s)) return "SceneState: value is not an object";
   if (s.image !== undefined) {
@@ -157,9 +157,10 @@ export function parseText(text) {
 
 // --- server → client binary frames ---------------------------------------------------------------
 
-// The keys of a frame's range entry (PROTOCOL §1, "The Image header"); mode and unit_si are
-// optional (older simulations send neither: "auto" and 1).
-const RANGE_KEYS = ["source", "min", "max", "unit", "mode", "unit_si"];
+// The keys of a frame's range entry (PROTOCOL §1, "The Image header"); mode, unit_si and histogram
+// are optional (older simulations send none of them: "auto", 1 and no histogram).
+const RANGE_KEYS = ["source", "min", "max", "unit", "mode", "unit_si", "histogram"];
+export const MAX_HISTOGRAM_BINS = 256;
 export const RANGE_MODES = ["auto", "percentile", "fixed"];
 
 const JPEG_MAGIC = [0xff, 0xd8, 0xff];
@@ -211,6 +212,10 @@ export function parseFrame(buffer) {
       if (r.unit !== undefined && (typeof r.unit !== "string" || r.unit.length > 16)) return fail("frame header: a range's unit is not a short string");
       if (r.mode !== undefined && !RANGE_MODES.includes(r.mode)) return fail("frame header: a range's mode is not auto, percentile or fixed");
       if (r.unit_si !== undefined && !(isFiniteNumber(r.unit_si) && r.unit_si > 0)) return fail("frame header: a range's unit_si is not a positive number");
+      // Counts of the cells in each of n equal bins of [min, max] (the transfer function's x).
+      if (r.histogram !== undefined && !(Array.isArray(r.histogram) && r.histogram.length <= MAX_HISTOGRAM_BINS &&
+          r.histogram.every((c) => Number.isInteger(c) && c >= 0)))
+        return fail(`frame header: a range's histogram is not a list of at most ${MAX_HISTOGRAM_BINS} counts`);
     }
   }
   const bytes = new Uint8Array(buffer, 4 + headerLength);

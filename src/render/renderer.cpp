@@ -354,26 +354,30 @@ std::pair<float, float> Renderer::local_range(const Scene& scene, int source) {
     return prepare(scene, source).range;
 }
 
-std::vector<unsigned long long> Renderer::key_histogram(const Prepared& prepared, uint32_t prefix, int shift) {
-    if (shift < 0 || shift > 24 || shift % 8) throw Error("key histogram: shift must be 0, 8, 16 or 24");
-    if (prefix >> (24 - shift)) throw Error("key histogram: the prefix has more bits than the shift leaves");
-    const size_t entries = size_t(kKeyBins) + 2;
+template <typename Count>
+std::vector<unsigned long long> Renderer::counted(size_t entries, Count count) {
     if (histogram_.size() < entries || histogram_.backend() != backend_) histogram_ = Buffer<unsigned long long>(backend_, entries);
-    key_histogram_cells(backend_, prepared.field, prepared.expression, brick_, prefix, shift, histogram_.data());
+    count(histogram_.data());
     std::vector<unsigned long long> counts(entries);
     histogram_.download(counts.data(), entries);
     return counts;
+}
+
+std::vector<unsigned long long> Renderer::key_histogram(const Prepared& prepared, uint32_t prefix, int shift) {
+    if (shift < 0 || shift > 24 || shift % 8) throw Error("key histogram: shift must be 0, 8, 16 or 24");
+    if (prefix >> (24 - shift)) throw Error("key histogram: the prefix has more bits than the shift leaves");
+    return counted(size_t(kKeyBins) + 2, [&](unsigned long long* counts) {
+        key_histogram_cells(backend_, prepared.field, prepared.expression, brick_, prefix, shift, counts);
+    });
 }
 
 std::vector<unsigned long long> Renderer::local_value_histogram(const Scene& scene, int source, float low, float high, int bins) {
     if (bins < 1 || bins > 4096) throw Error("value histogram: bins must be in [1, 4096]");
     if (!(std::isfinite(low) && std::isfinite(high) && low <= high)) throw Error("value histogram: [low, high] must be finite and ordered");
     const Prepared& prepared = prepare(scene, source);
-    if (histogram_.size() < size_t(bins) || histogram_.backend() != backend_) histogram_ = Buffer<unsigned long long>(backend_, size_t(bins));
-    value_histogram_cells(backend_, prepared.field, prepared.expression, brick_, low, high, bins, histogram_.data());
-    std::vector<unsigned long long> counts(static_cast<size_t>(bins));
-    histogram_.download(counts.data(), counts.size());
-    return counts;
+    return counted(size_t(bins), [&](unsigned long long* counts) {
+        value_histogram_cells(backend_, prepared.field, prepared.expression, brick_, low, high, bins, counts);
+    });
 }
 
 std::vector<unsigned long long> Renderer::local_key_histogram(const Scene& scene, int source, uint32_t prefix, int shift) {

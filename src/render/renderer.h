@@ -85,6 +85,9 @@ private:
     Prepared& prepare(const Scene& scene, int source);
     Tables& tables(const SourceSpec& source, float segment_length, int table_size);
     std::vector<unsigned long long> key_histogram(const Prepared& prepared, uint32_t prefix, int shift);
+    // `entries` counters in histogram_, filled by `count` (a kernel), brought to the host.
+    template <typename Count>
+    std::vector<unsigned long long> counted(size_t entries, Count count);
     friend class TableCache;
 
     Backend backend_;

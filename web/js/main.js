@@ -168,48 +168,33 @@ function steerSource(i, keys) {
 const editors = [0, 1].map((i) => new TransferEditor($(i === 0 ? "tf-a" : "tf-b"), i, (tf) => steerSource(i, { transfer_function: tf }), (why) => toast(why, true)));
 const rangeControls = [0, 1].map((i) => new RangeControl($(i === 0 ? "range-a" : "range-b"), i, (range) => steerSource(i, { range })));
 
-// The legend over the image (this browser's choice, kept like the panels' folding).
-const legend = new Legend($("legends"));
-function initLegendToggle() {
-  const box = $("legend-toggle");
+// A checkbox that switches an overlay on and off: this browser's choice, kept like the panels' folding.
+function keptToggle(id, key, apply) {
+  const box = $(id);
   try {
-    box.checked = localStorage.getItem(LEGEND_KEY) !== "off";
+    box.checked = localStorage.getItem(key) !== "off";
   } catch {
     // no storage: on, as by default
   }
-  legend.setEnabled(box.checked);
+  apply(box.checked);
   box.addEventListener("change", () => {
-    legend.setEnabled(box.checked);
+    apply(box.checked);
     try {
-      localStorage.setItem(LEGEND_KEY, box.checked ? "on" : "off");
+      localStorage.setItem(key, box.checked ? "on" : "off");
     } catch {
       // not kept
     }
   });
 }
-initLegendToggle();
+
+// The legend over the image.
+const legend = new Legend($("legends"));
+keptToggle("legend-toggle", LEGEND_KEY, (on) => legend.setEnabled(on));
 
 // --- orientation: the box's outline and the axes over the image ---------------------------------------
 
 const orientation = new Orientation($("outline"), $("triad"));
-function initOutlineToggle() {
-  const box = $("outline-toggle");
-  try {
-    box.checked = localStorage.getItem(OUTLINE_KEY) !== "off";
-  } catch {
-    // no storage: on, as by default
-  }
-  orientation.setOutlineEnabled(box.checked);
-  box.addEventListener("change", () => {
-    orientation.setOutlineEnabled(box.checked);
-    try {
-      localStorage.setItem(OUTLINE_KEY, box.checked ? "on" : "off");
-    } catch {
-      // not kept
-    }
-  });
-}
-initOutlineToggle();
+keptToggle("outline-toggle", OUTLINE_KEY, (on) => orientation.setOutlineEnabled(on));
 
 // The camera the renderer used: the scene's (projection included), or without one the renderer's
 // default view of the box.

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -334,22 +333,12 @@ private:
         // flag makes every rank skip the frame together, whatever failed where.
         int failed = !problem.empty();
         MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm_);
-        // The ranges (and the histograms under them) change only with the data or the sources: a
-        // frame for a camera move reuses the last ones. The key is the same on every rank, so all
-        // ranks skip the collectives together.
-        const std::string range_key = ranges_key(scene);
-        const bool reuse = ranges_cache_ && ranges_cache_->key == range_key;
         std::vector<net::SourceRange> ranges;
-        std::vector<ResolvedRange> resolved;
-        if (!failed && reuse) {
-            resolved = ranges_cache_->resolved;
-            ranges = ranges_cache_->ranges;
-            for (size_t s = 0; s < resolved.size(); ++s)
-                if (scene.sources[s].range_mode != RangeMode::fixed) options.global_range[s] = std::make_pair(resolved[s].min, resolved[s].max);
-        } else if (!failed) {
+        if (!failed) {
             // Every rank resolves the ranges with the same collectives; a rank whose part fails takes
             // part with nothing and skips the frame below with the others.
-            resolved = resolve_ranges(scene, options, mpi_range_reduction(comm_, *renderer_, scene, &problem));
+            std::vector<ResolvedRange> resolved =
+                resolve_ranges(scene, options, mpi_range_reduction(comm_, *renderer_, scene, &problem));
             for (size_t s = 0; s < resolved.size(); ++s) {
                 if (!std::isfinite(resolved[s].min) || !std::isfinite(resolved[s].max)) continue;
                 ranges.push_back(source_range(scene.sources[s], resolved[s]));
@@ -372,11 +361,8 @@ private:
             if (!problem.empty()) std::fprintf(stderr, "insitu (rank %d): frame skipped: %s\n", rank_, problem.c_str());
             if (rank_ == 0 && link_) link_->send(net::make_error("frame skipped: " + (problem.empty() ? std::string("a rank failed to render") : problem)));
             data_fresh_ = view_changed_ = stream_due_ = false;
-            ranges_cache_.reset();
             return;
         }
-        // Kept only once every rank has rendered: a failure anywhere leaves no rank with a cache.
-        if (!reuse) ranges_cache_ = RangesCache{range_key, resolved, ranges};
         // The slowest rank's render (of it, turning a new step's fields into textures and block
         // ranges, and of that the textures alone) and its binding of the fields (the connector
         // deriving its quantities).
@@ -473,18 +459,6 @@ private:
         renderer_->set_field(name, view);
         bound_.insert(name);
         units_[name] = {f.unit_si, f.unit};
-    }
-
-    // What a frame's ranges depend on: the step's data and each source's field, expression and range.
-    std::string ranges_key(const Scene& scene) const {
-        std::string key = std::to_string(data_step_);
-        for (const SourceSpec& s : scene.sources) {
-            char numbers[128];
-            std::snprintf(numbers, sizeof numbers, "|%d|%a|%a|%a|%a|", int(s.range_mode), s.percentile_low, s.percentile_high,
-                          s.range_min, s.range_max);
-            key += "|" + s.name + "|" + s.expression + numbers;
-        }
-        return key;
     }
 
     // The cells of all ranks within a source's range, in the bins the transfer-function editor shows
@@ -599,12 +573,6 @@ private:
     std::unique_ptr<Renderer> renderer_;
     std::unique_ptr<ResidentCompositor> resident_;
     std::set<std::string> bound_;  // fields handed to the renderer for this step
-    struct RangesCache {
-        std::string key;
-        std::vector<ResolvedRange> resolved;
-        std::vector<net::SourceRange> ranges;
-    };
-    std::optional<RangesCache> ranges_cache_;  // the last frame's ranges, for frames of the same data
     std::map<std::string, std::pair<double, std::string>> units_;  // a bound field's SI factor and unit
     std::unique_ptr<net::SimLink> link_;
     std::unique_ptr<FrameEncoder> encoder_;  // rank 0; before link_ in teardown
